@@ -1,0 +1,384 @@
+// Marionette plugin SDK for C++: turns a C++ class into a stage of the C ABI in plugin.h.
+//
+// A stage is a class derived from marionette::sdk::stage with a static `info` member and a
+// constructor (sdk::host_ref, const nlohmann::json& params). Exceptions never leave the SDK:
+// every ABI thunk catches them and turns them into a status code with the exception's message.
+//
+//   class echo final : public sdk::stage {
+//    public:
+//     static constexpr sdk::stage_info info{"test.echo", MAR_KIND_SINK, "1.0.0", "echoes", "{}",
+//                                           MAR_MASK(MAR_MSG_IMU), MAR_MASK(MAR_MSG_IMU)};
+//     echo(sdk::host_ref host, const nlohmann::json&) : stage(host) {}
+//     mar_status process(const mar_message& m) override { return host().emit(m); }
+//   };
+//   MARIONETTE_DEFINE_PLUGIN(echo_plugin_entry, "echo-plugin", "1.0.0", echo)
+//
+// and, in the module's one exported translation unit:
+//   MARIONETTE_EXPORT_PLUGIN(echo_plugin_entry)
+//
+// Static registration (unit tests, no dlopen) uses the function echo_plugin_entry() directly.
+#pragma once
+
+#include <marionette/plugin.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace marionette::sdk {
+
+// An error with a status code; thrown by stage code, caught by the SDK's thunks.
+class error : public std::runtime_error {
+ public:
+  error(mar_status code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  mar_status code() const noexcept { return code_; }
+
+ private:
+  mar_status code_;
+};
+
+// Thrown from a stage constructor when its parameters are invalid (beyond what the schema says).
+class bad_params : public error {
+ public:
+  explicit bad_params(const std::string& message) : error(MAR_BAD_PARAMS, message) {}
+};
+
+// Thrown from a REST handler: answered as {"error": error, "detail": detail} with status.
+class http_error : public std::runtime_error {
+ public:
+  http_error(int status, std::string error, nlohmann::json detail = nullptr)
+      : std::runtime_error(error), status_(status), error_(std::move(error)), detail_(std::move(detail)) {}
+  int status() const noexcept { return status_; }
+  const std::string& error_text() const noexcept { return error_; }
+  const nlohmann::json& detail() const noexcept { return detail_; }
+
+ private:
+  int status_;
+  std::string error_;
+  nlohmann::json detail_;
+};
+
+inline void fill_error(mar_error* out, mar_status code, const char* message) noexcept {
+  if (out == nullptr) return;
+  out->code = code;
+  std::snprintf(out->message, sizeof out->message, "%s", message);
+}
+
+// Thin, copyable view of the host table given to a stage. Thread tags as in plugin.h.
+class host_ref {
+ public:
+  explicit host_ref(const mar_host* host) noexcept : host_(host) {}
+
+  const mar_host* raw() const noexcept { return host_; }
+
+  void log(mar_log_level level, const std::string& message) const { host_->log(host_, level, message.c_str()); }
+  void debug(const std::string& message) const { log(MAR_LOG_DEBUG, message); }
+  void info(const std::string& message) const { log(MAR_LOG_INFO, message); }
+  void warn(const std::string& message) const { log(MAR_LOG_WARN, message); }
+  void error(const std::string& message) const { log(MAR_LOG_ERROR, message); }
+
+  mar_status emit(const mar_message& message) const { return host_->emit(host_, &message); }
+  mar_status emit(const mar_imu_sample& s) const { return emit(make(MAR_MSG_IMU, &s)); }
+  mar_status emit(const mar_motion_sample& s) const { return emit(make(MAR_MSG_MOTION, &s)); }
+  mar_status emit(const mar_gesture_event& e) const { return emit(make(MAR_MSG_GESTURE, &e)); }
+  mar_status emit(const mar_pose_frame& f) const { return emit(make(MAR_MSG_POSE, &f)); }
+
+  double now() const { return host_->now(host_); }
+  void count(const char* name, const char* reason = nullptr, uint64_t delta = 1) const {
+    host_->count(host_, name, reason, delta);
+  }
+  void gauge(const char* name, double value) const { host_->gauge(host_, name, value); }
+
+  template <class Extension>
+  const Extension* peer(const char* ext_id, mar_stage** peer_stage = nullptr) const {
+    return static_cast<const Extension*>(host_->peer_extension(host_, ext_id, peer_stage));
+  }
+
+  std::string data_dir() const { return host_->data_dir ? host_->data_dir : ""; }
+  std::string stage_id() const { return host_->stage_id ? host_->stage_id : ""; }
+
+ private:
+  static mar_message make(mar_message_type type, const void* data) {
+    mar_message m{};
+    m.type = type;
+    m.as.any = data;
+    return m;
+  }
+  const mar_host* host_;
+};
+
+// Static description of a stage type; see mar_stage_descriptor.
+struct stage_info {
+  const char* id;
+  mar_stage_kind kind;
+  const char* version;
+  const char* description;
+  const char* params_schema;
+  uint32_t accepts;
+  uint32_t emits;
+};
+
+// A REST request as a stage sees it, with route parameters by name.
+struct http_request {
+  std::string_view method;
+  std::string_view target;
+  std::string_view body;
+  std::string_view content_type;
+  std::vector<std::pair<std::string_view, std::string_view>> params;
+
+  std::string_view param(std::string_view name) const {
+    for (const auto& [key, value] : params)
+      if (key == name) return value;
+    return {};
+  }
+  // The body as JSON; a parse failure is a 400 with the parser's reason.
+  nlohmann::json json() const {
+    try {
+      return nlohmann::json::parse(body);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw http_error(400, "invalid JSON", e.what());
+    }
+  }
+};
+
+struct http_response {
+  int status = 200;
+  std::string content_type = "application/json";
+  std::string body;
+
+  static http_response json(const nlohmann::json& value, int status = 200) {
+    return {status, "application/json", value.dump()};
+  }
+  static http_response error(int status, const std::string& error, const nlohmann::json& detail = nullptr) {
+    return {status, "application/json", nlohmann::json{{"error", error}, {"detail", detail}}.dump()};
+  }
+};
+
+// The REST resources one stage serves (the marionette.rest/1 extension), built in the stage's
+// constructor with add() and handed out by the SDK. [pipeline-thread] for the handlers.
+class rest_service {
+ public:
+  using handler = std::function<http_response(const http_request&)>;
+
+  void add(std::string method, std::string pattern, bool mutating, handler fn) {
+    entries_.push_back({std::move(method), std::move(pattern), mutating, std::move(fn)});
+    routes_.clear();
+    for (const auto& e : entries_) routes_.push_back({e.method.c_str(), e.pattern.c_str(), e.mutating ? 1 : 0});
+    extension_.route_count = static_cast<uint32_t>(routes_.size());
+    extension_.routes = routes_.data();
+  }
+  bool empty() const { return entries_.empty(); }
+  const mar_rest_extension* extension(void (*handle)(mar_stage*, uint32_t, const mar_http_request*,
+                                                     const mar_http_responder*)) {
+    extension_.handle = handle;
+    return &extension_;
+  }
+
+  // Runs the handler of route; never throws.
+  http_response dispatch(uint32_t route, const mar_http_request& raw) const noexcept {
+    try {
+      if (route >= entries_.size()) return http_response::error(404, "no such route");
+      http_request request{raw.method, raw.target, {raw.body, raw.body_size}, raw.content_type, {}};
+      for (uint32_t i = 0; i < raw.param_count; ++i) request.params.emplace_back(raw.param_names[i], raw.param_values[i]);
+      return entries_[route].fn(request);
+    } catch (const http_error& e) {
+      return http_response::error(e.status(), e.error_text(), e.detail());
+    } catch (const std::exception& e) {
+      return http_response::error(500, "internal error", e.what());
+    } catch (...) {
+      return http_response::error(500, "internal error", "unknown exception");
+    }
+  }
+
+ private:
+  struct entry {
+    std::string method, pattern;
+    bool mutating;
+    handler fn;
+  };
+  std::vector<entry> entries_;
+  std::vector<mar_rest_route> routes_;
+  mar_rest_extension extension_{};
+};
+
+// Base class of C++ stages. Override what the stage does; the defaults do nothing.
+class stage {
+ public:
+  explicit stage(host_ref host) : host_(host) {}
+  virtual ~stage() = default;
+  stage(const stage&) = delete;
+  stage& operator=(const stage&) = delete;
+
+  virtual void start() {}                                          // [main-thread]
+  virtual mar_status process(const mar_message&) { return MAR_OK; } // [pipeline-thread]
+  virtual void tick(double /*now*/) {}                             // [pipeline-thread]
+  virtual double tick_interval() const { return 0.0; }              // read once after creation
+  virtual void stop() {}                                           // [main-thread]
+  // Extensions other than marionette.rest/1 (which the SDK serves from rest()).
+  virtual const void* extension(std::string_view /*id*/) const { return nullptr; }  // [any-thread]
+
+  host_ref host() const { return host_; }
+  rest_service& rest() { return rest_; }
+
+ private:
+  host_ref host_;
+  rest_service rest_;
+};
+
+namespace detail {
+
+// Owns one C++ stage and the mar_stage the host sees.
+struct stage_box {
+  mar_stage abi{};
+  std::unique_ptr<stage> object;
+};
+
+inline stage_box* box_of(const mar_stage* s) { return static_cast<stage_box*>(s->impl); }
+
+template <class Fn>
+mar_status guarded(mar_error* error, Fn&& fn) noexcept {
+  try {
+    return fn();
+  } catch (const sdk::error& e) {
+    fill_error(error, e.code(), e.what());
+    return e.code();
+  } catch (const std::exception& e) {
+    fill_error(error, MAR_ERROR, e.what());
+    return MAR_ERROR;
+  } catch (...) {
+    fill_error(error, MAR_ERROR, "unknown exception");
+    return MAR_ERROR;
+  }
+}
+
+inline void rest_handle(mar_stage* s, uint32_t route, const mar_http_request* request,
+                        const mar_http_responder* responder) {
+  http_response r = box_of(s)->object->rest().dispatch(route, *request);
+  responder->respond(responder->context, r.status, r.content_type.c_str(), r.body.data(), r.body.size());
+}
+
+inline mar_status start_thunk(mar_stage* s, mar_error* e) {
+  return guarded(e, [&] {
+    box_of(s)->object->start();
+    return MAR_OK;
+  });
+}
+inline mar_status process_thunk(mar_stage* s, const mar_message* m, mar_error* e) {
+  return guarded(e, [&] { return box_of(s)->object->process(*m); });
+}
+inline void tick_thunk(mar_stage* s, double now) {
+  mar_error ignored{};
+  guarded(&ignored, [&] {
+    box_of(s)->object->tick(now);
+    return MAR_OK;
+  });
+}
+inline void stop_thunk(mar_stage* s) {
+  mar_error ignored{};
+  guarded(&ignored, [&] {
+    box_of(s)->object->stop();
+    return MAR_OK;
+  });
+}
+inline void destroy_thunk(mar_stage* s) { delete box_of(s); }
+inline const void* extension_thunk(const mar_stage* s, const char* id) {
+  stage& object = *box_of(s)->object;
+  if (std::strcmp(id, MARIONETTE_EXT_REST) == 0)
+    return object.rest().empty() ? nullptr : object.rest().extension(&rest_handle);
+  try {
+    return object.extension(id);
+  } catch (...) {
+    return nullptr;
+  }
+}
+
+template <class T>
+mar_stage* create(const mar_host* host, const char* params_json, mar_error* error) noexcept {
+  auto box = std::make_unique<stage_box>();
+  const mar_status status = guarded(error, [&] {
+    nlohmann::json params = nlohmann::json::parse(params_json ? params_json : "{}");
+    box->object = std::make_unique<T>(host_ref(host), params);
+    return MAR_OK;
+  });
+  if (status != MAR_OK) return nullptr;
+  mar_stage& abi = box->abi;
+  abi.struct_size = sizeof(mar_stage);
+  abi.impl = box.get();
+  abi.start = &start_thunk;
+  abi.process = &process_thunk;
+  abi.tick = &tick_thunk;
+  abi.tick_interval = box->object->tick_interval();
+  abi.stop = &stop_thunk;
+  abi.destroy = &destroy_thunk;
+  abi.get_extension = &extension_thunk;
+  return &box.release()->abi;
+}
+
+template <class T>
+constexpr mar_stage_descriptor describe() {
+  return {sizeof(mar_stage_descriptor), T::info.id,           T::info.kind,    T::info.version,
+          T::info.description,          T::info.params_schema, T::info.accepts, T::info.emits};
+}
+
+template <class... Stages>
+struct factory {
+  using creator = mar_stage* (*)(const mar_host*, const char*, mar_error*) noexcept;
+  static inline const mar_stage_descriptor descriptors[] = {describe<Stages>()...};
+  static inline const creator creators[] = {&create<Stages>...};
+
+  static uint32_t count(const mar_stage_factory*) { return sizeof...(Stages); }
+  static const mar_stage_descriptor* descriptor(const mar_stage_factory*, uint32_t index) {
+    return index < sizeof...(Stages) ? &descriptors[index] : nullptr;
+  }
+  static mar_stage* make(const mar_stage_factory*, uint32_t index, const mar_host* host, const char* params,
+                         mar_error* error) {
+    if (index >= sizeof...(Stages)) {
+      fill_error(error, MAR_ERROR, "no such stage index");
+      return nullptr;
+    }
+    return creators[index](host, params, error);
+  }
+  static inline const mar_stage_factory table{sizeof(mar_stage_factory), &count, &descriptor, &make};
+
+  static const void* get(const char* id) {
+    return std::strcmp(id, MARIONETTE_STAGE_FACTORY_ID) == 0 ? &table : nullptr;
+  }
+};
+
+inline int init_noop(const char*) { return 1; }
+inline void deinit_noop() {}
+
+}  // namespace detail
+
+template <class... Stages>
+mar_plugin_entry make_entry(const char* name, const char* version) {
+  return {{MARIONETTE_ABI_MAJOR, MARIONETTE_ABI_MINOR},
+          sizeof(mar_plugin_entry),
+          name,
+          version,
+          &detail::init_noop,
+          &detail::deinit_noop,
+          &detail::factory<Stages...>::get};
+}
+
+}  // namespace marionette::sdk
+
+// Defines `const mar_plugin_entry* FUNC()` returning the entry for the listed stage classes.
+#define MARIONETTE_DEFINE_PLUGIN(FUNC, NAME, VERSION, ...)                                   \
+  const mar_plugin_entry* FUNC() {                                                          \
+    static const mar_plugin_entry entry = ::marionette::sdk::make_entry<__VA_ARGS__>(NAME, VERSION); \
+    return &entry;                                                                          \
+  }
+
+// Exports the module's entry symbol from the entry returned by FUNC (one per module).
+#define MARIONETTE_EXPORT_PLUGIN(FUNC) \
+  extern "C" MARIONETTE_EXPORT const mar_plugin_entry marionette_plugin_entry = *FUNC();

@@ -1,0 +1,1 @@
+# Test-only stage plugins (never shipped in plugins/).

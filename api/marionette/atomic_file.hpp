@@ -1,0 +1,78 @@
+// Atomic file replacement for stages that persist state (templates, mappings, clips).
+//
+// write_file_atomically() writes to a temporary file in the same directory, flushes it to disk,
+// renames it over the target and flushes the directory, so a reader (or a restart after a crash
+// or power loss) sees either the old content or the new one, never a mix. Thread-safe for
+// distinct paths; callers serialise writes to one path.
+#pragma once
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace marionette::sdk {
+
+namespace detail {
+inline void fsync_path(const std::filesystem::path& path, int flags) {
+  const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("open " + path.string() + ": " + std::strerror(errno));
+  const int rc = ::fsync(fd);
+  ::close(fd);
+  if (rc != 0) throw std::runtime_error("fsync " + path.string() + ": " + std::strerror(errno));
+}
+}  // namespace detail
+
+// Replaces `path` with `content` atomically; throws std::runtime_error naming the file on failure
+// (the old content is then untouched).
+inline void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
+  static std::atomic<unsigned> counter{0};
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path tmp =
+      dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
+             std::to_string(counter.fetch_add(1)));
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error("create " + tmp.string() + ": " + std::strerror(errno));
+  const char* data = content.data();
+  size_t left = content.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, data, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) {
+      const int saved = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      throw std::runtime_error("write " + tmp.string() + ": " + std::strerror(saved));
+    }
+    data += n;
+    left -= static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const int saved = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("flush " + tmp.string() + ": " + std::strerror(saved));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int saved = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("rename to " + path.string() + ": " + std::strerror(saved));
+  }
+  detail::fsync_path(dir, O_RDONLY | O_DIRECTORY);
+}
+
+// Removes `path` (if present) and flushes the directory so the removal survives a crash.
+inline void remove_file_durably(const std::filesystem::path& path) {
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
+  if (ec) throw std::runtime_error("remove " + path.string() + ": " + ec.message());
+  detail::fsync_path(path.has_parent_path() ? path.parent_path() : ".", O_RDONLY | O_DIRECTORY);
+}
+
+}  // namespace marionette::sdk

@@ -1,0 +1,15 @@
+# recognizer.dtw: segmentation, multidimensional DTW with templates and a null class, early
+# recognition, variation features, template store and its REST resources (paper section 4).
+add_library(marionette_recognizer_core STATIC
+  dtw.cpp
+  features.cpp
+  segmenter.cpp
+  training.cpp
+  classifier.cpp
+  settings.cpp
+  gesture_csv.cpp
+  recording_preparation.cpp
+  gesture_eval.cpp)
+add_library(marionette::recognizer_core ALIAS marionette_recognizer_core)
+target_include_directories(marionette_recognizer_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(marionette_recognizer_core PUBLIC marionette::api nlohmann_json::nlohmann_json fmt::fmt)

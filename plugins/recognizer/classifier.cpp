@@ -1,0 +1,77 @@
+#include "classifier.hpp"
+
+#include <algorithm>
+
+namespace marionette::recognizer {
+
+classification classify(const std::vector<gesture_class>& classes, const series& query,
+                        const classifier_settings& settings, long skip_class) {
+  classification out;
+  const std::size_t keep = std::max<std::size_t>(1, settings.candidates);
+  std::vector<candidate> best(classes.size());
+  for (std::size_t c = 0; c < classes.size(); ++c) {
+    best[c].class_index = c;
+    best[c].threshold = classes[c].threshold;
+  }
+  // The keep-th best class distance so far: a template that cannot beat both it and its own
+  // class's best changes nothing reported.
+  auto kth_best = [&]() {
+    std::vector<double> d;
+    for (const auto& b : best) d.push_back(b.distance);
+    if (d.size() < keep) return dtw_infinity;
+    std::nth_element(d.begin(), d.begin() + static_cast<long>(keep - 1), d.end());
+    return d[keep - 1];
+  };
+  // Visit templates in order of their cheap bound, so good matches come first and tighten pruning.
+  struct job {
+    std::size_t c, e;
+    double bound;
+  };
+  std::vector<job> jobs;
+  for (std::size_t c = 0; c < classes.size(); ++c) {
+    if (static_cast<long>(c) == skip_class) continue;
+    for (std::size_t e : classes[c].templates) {
+      const series& t = classes[c].examples[e].sample.features;
+      if (!lengths_comparable(query.length(), t.length(), settings.dtw) || t.dims != query.dims) continue;
+      jobs.push_back({c, e, settings.lower_bounds ? lower_bound_kim(query, t) : 0.0});
+    }
+  }
+  std::sort(jobs.begin(), jobs.end(), [](const job& a, const job& b) { return a.bound < b.bound; });
+  double kth = dtw_infinity;
+  for (const job& j : jobs) {
+    const double limit = std::min(best[j.c].distance, kth);
+    if (settings.lower_bounds && j.bound >= limit) {
+      ++out.pruned;
+      continue;
+    }
+    const series& t = classes[j.c].examples[j.e].sample.features;
+    if (settings.lower_bounds && std::isfinite(limit)) {
+      const envelope env = make_envelope(t, query.length(), settings.dtw);
+      if (lower_bound_keogh(query, env) >= limit) {
+        ++out.pruned;
+        continue;
+      }
+    }
+    ++out.comparisons;
+    const dtw_result r = dtw_distance(query, t, settings.dtw, settings.lower_bounds ? limit : dtw_infinity);
+    if (r.distance < best[j.c].distance) {
+      best[j.c].distance = r.distance;
+      best[j.c].example_index = j.e;
+      kth = kth_best();
+    }
+  }
+  std::sort(best.begin(), best.end(), [](const candidate& a, const candidate& b) {
+    if (a.distance != b.distance) return a.distance < b.distance;
+    return a.class_index < b.class_index;
+  });
+  for (const auto& b : best) {
+    if (!std::isfinite(b.distance) || out.candidates.size() >= keep) break;
+    out.candidates.push_back(b);
+  }
+  if (!out.candidates.empty())
+    out.accepted =
+        !settings.null_class || out.candidates.front().distance <= out.candidates.front().threshold;
+  return out;
+}
+
+}  // namespace marionette::recognizer

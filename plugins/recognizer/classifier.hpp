@@ -1,0 +1,40 @@
+// Recognition of a finished gesture (paper 4.2): the nearest template over all classes; the
+// gesture is that class when the distance is within the class's threshold, else the null class.
+// Pure functions over a const set of classes; thread-safe.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dtw.hpp"
+#include "gesture_class.hpp"
+
+namespace marionette::recognizer {
+
+struct classifier_settings {
+  dtw_settings dtw;
+  std::size_t candidates = 3;  // nearest classes reported with each result
+  bool null_class = true;      // false: the nearest class always wins (closed set)
+  bool lower_bounds = true;    // skip templates whose exact lower bound cannot win
+};
+
+struct candidate {
+  std::size_t class_index = 0;
+  std::size_t example_index = 0;  // the class's nearest template (index into its examples)
+  double distance = dtw_infinity;
+  double threshold = dtw_infinity;
+};
+
+struct classification {
+  bool accepted = false;
+  std::vector<candidate> candidates;  // best first; candidates[0] is the nearest class
+  std::size_t comparisons = 0;        // full or abandoned DTW runs
+  std::size_t pruned = 0;             // templates skipped by a lower bound
+};
+
+// Classifies `query` against the classes; `skip_class` (an index, or -1) is left out (open-set
+// evaluation).
+classification classify(const std::vector<gesture_class>& classes, const series& query,
+                        const classifier_settings& settings, long skip_class = -1);
+
+}  // namespace marionette::recognizer

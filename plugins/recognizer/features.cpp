@@ -1,0 +1,159 @@
+#include "features.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace marionette::recognizer {
+
+namespace {
+
+const vec3& group_of(const motion_frame& f, const std::string& name) {
+  if (name == "linear_accel") return f.linear_accel;
+  if (name == "gyro") return f.gyro;
+  if (name == "euler") return f.euler;
+  if (name == "accel") return f.accel;
+  return f.mag;
+}
+
+// Unit scale of a channel group, for the z-score floor.
+double unit_scale(const std::string&) { return 1.0; }
+
+}  // namespace
+
+double wrap_angle(double a) {
+  constexpr double two_pi = 2.0 * std::numbers::pi;
+  a = std::fmod(a + std::numbers::pi, two_pi);
+  if (a <= 0.0) a += two_pi;
+  return a - std::numbers::pi;
+}
+
+bool is_feature_channel(const std::string& name) {
+  return name == "linear_accel" || name == "gyro" || name == "euler" || name == "accel" || name == "mag" ||
+         name == "extra";
+}
+
+std::size_t channel_width(const std::string& name, const motion_frame& sample) {
+  if (name == "extra") return sample.extra.size();
+  if (!is_feature_channel(name)) return 0;
+  return known(group_of(sample, name)) ? 3 : 0;
+}
+
+std::vector<feature_channel> available_channels(const feature_settings& settings,
+                                                const motion_frame& sample) {
+  std::vector<feature_channel> out;
+  for (const auto& c : settings.channels)
+    if (channel_width(c.name, sample) > 0) out.push_back(c);
+  return out;
+}
+
+series raw_features(std::span<const motion_frame> frames, const std::vector<feature_channel>& channels) {
+  std::size_t dims = 0;
+  if (!frames.empty())
+    for (const auto& c : channels) dims += channel_width(c.name, frames.front());
+  series s(dims);
+  if (frames.empty() || dims == 0) return s;
+  s.values.reserve(frames.size() * dims);
+  s.t.reserve(frames.size());
+  std::vector<double> row(dims);
+  vec3 euler_start = frames.front().euler, euler_prev = euler_start, euler_unwrapped{0, 0, 0};
+  for (const auto& f : frames) {
+    std::size_t k = 0;
+    for (const auto& c : channels) {
+      if (c.name == "extra") {
+        for (std::size_t e = 0; e < frames.front().extra.size(); ++e)
+          row[k++] = e < f.extra.size() ? f.extra[e] : not_a_number;
+      } else if (c.name == "euler") {
+        // Unwrapped, relative to the gesture's first sample, so a yaw near +-pi stays continuous.
+        for (int a = 0; a < 3; ++a) {
+          euler_unwrapped[a] += wrap_angle(f.euler[a] - euler_prev[a]);
+          row[k++] = euler_unwrapped[a];
+        }
+        euler_prev = f.euler;
+      } else {
+        const vec3& v = group_of(f, c.name);
+        for (int a = 0; a < 3; ++a) row[k++] = v[a];
+      }
+    }
+    for (double& v : row)
+      if (std::isnan(v)) v = 0.0;
+    s.push_back(row, f.t);
+  }
+  (void)euler_start;
+  return s;
+}
+
+void normalise_features(series& features, std::span<const motion_frame> frames,
+                        const std::vector<feature_channel>& channels, const feature_settings& settings) {
+  const std::size_t n = features.length(), dims = features.dims;
+  if (n == 0) return;
+  std::size_t k = 0;
+  for (const auto& c : channels) {
+    const std::size_t width = frames.empty() ? 0 : channel_width(c.name, frames.front());
+    for (std::size_t d = k; d < k + width; ++d) {
+      double scale = 1.0, offset = 0.0;
+      if (settings.normalise == "zscore") {
+        double sum = 0.0, sum2 = 0.0;
+        for (std::size_t i = 0; i < n; ++i) sum += features.values[i * dims + d];
+        offset = sum / static_cast<double>(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const double e = features.values[i * dims + d] - offset;
+          sum2 += e * e;
+        }
+        const double sd = std::sqrt(sum2 / static_cast<double>(n));
+        scale = 1.0 / std::max(sd, settings.zscore_floor * unit_scale(c.name));
+      }
+      for (std::size_t i = 0; i < n; ++i)
+        features.values[i * dims + d] = (features.values[i * dims + d] - offset) * scale * c.weight;
+    }
+    k += width;
+  }
+}
+
+double motion_amplitude(std::span<const motion_frame> frames) {
+  if (frames.empty()) return not_a_number;
+  const bool linear = known(frames.front().linear_accel);
+  const bool gyro = known(frames.front().gyro);
+  const bool accel = known(frames.front().accel);
+  if (!linear && !gyro && !accel) return not_a_number;
+  double sum = 0.0;
+  for (const auto& f : frames) {
+    double m;
+    if (linear)
+      m = norm(f.linear_accel);
+    else if (accel)
+      m = norm(f.accel) - standard_gravity;  // gravity-free magnitude, approximately
+    else
+      m = norm(f.gyro);
+    sum += m * m;
+  }
+  return std::sqrt(sum / static_cast<double>(frames.size()));
+}
+
+vec3 mean_orientation(std::span<const motion_frame> frames) {
+  if (frames.empty() || !known(frames.front().euler)) return nan3;
+  vec3 out{};
+  for (int a = 0; a < 3; ++a) {
+    double s = 0.0, c = 0.0;
+    for (const auto& f : frames) {
+      s += std::sin(f.euler[a]);
+      c += std::cos(f.euler[a]);
+    }
+    out[a] = std::atan2(s, c);
+  }
+  return out;
+}
+
+gesture_sample extract_gesture(std::span<const motion_frame> frames, const feature_settings& settings) {
+  gesture_sample g;
+  if (frames.empty()) return g;
+  const auto channels = available_channels(settings, frames.front());
+  g.features = raw_features(frames, channels);
+  normalise_features(g.features, frames, channels, settings);
+  g.duration = frames.back().t - frames.front().t;
+  g.amplitude = motion_amplitude(frames);
+  g.orientation = mean_orientation(frames);
+  return g;
+}
+
+}  // namespace marionette::recognizer

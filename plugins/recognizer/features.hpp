@@ -1,0 +1,69 @@
+// Feature extraction: turns the motion frames of one gesture into the series the DTW compares
+// (paper 4.1: gravity-free acceleration, angular rate and Euler angles), plus the gesture's
+// variation statistics (duration, amplitude, mean orientation; paper 4.2 and 5.2).
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "motion_frame.hpp"
+#include "series.hpp"
+
+namespace marionette::recognizer {
+
+// One group of channels of the feature vector and its weight in the local cost.
+//   linear_accel  gravity-free acceleration, m/s^2 (3)       gyro   angular rate, rad/s (3)
+//   euler         roll, pitch, yaw unwrapped and taken relative to the gesture's first sample, rad (3)
+//   accel         raw specific force, m/s^2 (3)              mag    magnetic field, uT (3)
+//   extra         the labelled file's channels without a known meaning (as many as it has)
+struct feature_channel {
+  std::string name;
+  double weight = 1.0;
+};
+
+struct feature_settings {
+  // Default: the paper's features.
+  std::vector<feature_channel> channels{{"linear_accel", 1.0}, {"gyro", 1.0}, {"euler", 1.0}};
+  // "zscore": each channel of each gesture is centred and divided by its standard deviation (a
+  // floor keeps still channels from blowing up); "none": values as they are.
+  std::string normalise = "zscore";
+  // Smallest standard deviation used by "zscore", as a fraction of the channel group's unit
+  // scale (1 m/s^2, 1 rad/s, 1 rad, 1 uT, 1 for extra).
+  double zscore_floor = 0.05;
+};
+
+// Names accepted in feature_channel::name.
+bool is_feature_channel(const std::string& name);
+
+// The gesture as the recognizer keeps it: features plus variation statistics.
+struct gesture_sample {
+  series features;
+  double duration = 0.0;    // s
+  double amplitude = 0.0;   // RMS of the motion magnitude (gravity-free accel, else gyro), SI
+  vec3 orientation = nan3;  // circular mean of roll, pitch, yaw over the gesture, rad
+  unsigned sub_segments = 1;
+};
+
+// Width of each channel group in frames like `sample` (0 when the frames lack it).
+std::size_t channel_width(const std::string& name, const motion_frame& sample);
+
+// The channels of `settings` that frames like `sample` carry (others are dropped).
+std::vector<feature_channel> available_channels(const feature_settings& settings, const motion_frame& sample);
+
+// Step 1: the raw feature rows of the channels, in order, with weights applied after step 2.
+series raw_features(std::span<const motion_frame> frames, const std::vector<feature_channel>& channels);
+// Step 2: per-channel normalisation and weights, in place.
+void normalise_features(series& features, std::span<const motion_frame> frames,
+                        const std::vector<feature_channel>& channels, const feature_settings& settings);
+// Step 3: the variation statistics.
+double motion_amplitude(std::span<const motion_frame> frames);
+vec3 mean_orientation(std::span<const motion_frame> frames);
+
+// All steps: the gesture sample of a run of frames.
+gesture_sample extract_gesture(std::span<const motion_frame> frames, const feature_settings& settings);
+
+// Wraps an angle difference into (-pi, pi].
+double wrap_angle(double a);
+
+}  // namespace marionette::recognizer

@@ -1,0 +1,28 @@
+// The trained model of one gesture class: its examples, which of them serve as templates, and
+// its rejection threshold (paper 4.2). Plain values; not thread-safe to mutate.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "features.hpp"
+
+namespace marionette::recognizer {
+
+struct gesture_example {
+  std::string id;  // unique within the class, e.g. "e3" or the source recording's name
+  gesture_sample sample;
+};
+
+struct gesture_class {
+  std::string name;
+  std::vector<gesture_example> examples;
+  std::vector<std::size_t> templates;  // indices into examples
+  double threshold = 0.0;              // normalised DTW distance; above it: null class
+  std::string threshold_rule;          // the rule that set it
+  bool threshold_fixed = false;        // set by hand: training keeps it
+  // The distances the threshold was computed from (each example to its nearest other template).
+  std::vector<double> training_distances;
+};
+
+}  // namespace marionette::recognizer

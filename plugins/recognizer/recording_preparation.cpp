@@ -1,0 +1,59 @@
+#include "recording_preparation.hpp"
+
+#include <stdexcept>
+
+#include "segmenter.hpp"
+
+namespace marionette::recognizer {
+
+std::vector<motion_frame> gesture_frames(const std::vector<motion_frame>& frames,
+                                         const segmentation_settings& s, unsigned* sub_segments, bool* cut) {
+  if (cut) *cut = false;
+  if (sub_segments) *sub_segments = 1;
+  if (s.mode == "off" || frames.empty()) return frames;
+  const auto segments = find_segments(frames, s);
+  if (segments.empty()) return frames;
+  const double start = segments.front().start_t, end = segments.back().end_t;
+  std::vector<motion_frame> out;
+  for (const auto& f : frames)
+    if (f.t >= start && f.t <= end) out.push_back(f);
+  if (out.size() < 3) return frames;
+  if (cut) *cut = true;
+  if (sub_segments) {
+    unsigned n = 0;
+    for (const auto& e : segments) n += e.sub_segments;
+    *sub_segments = n;
+  }
+  return out;
+}
+
+std::vector<feature_channel> default_raw_channels(const labelled_file& file) {
+  std::vector<feature_channel> c;
+  if (file.has_accel) c.push_back({"accel", 1.0});
+  if (file.has_gyro) c.push_back({"gyro", 1.0});
+  if (file.extra_channels > 0) c.push_back({"extra", 1.0});
+  if (c.empty() && file.has_mag) c.push_back({"mag", 1.0});
+  return c;
+}
+
+preparation prepare_recordings(labelled_file& file, recognizer_settings& settings, bool fusion,
+                               bool explicit_channels) {
+  if (fusion) throw std::runtime_error("--fusion: the fusion stage is not available in this build");
+  if (!explicit_channels) settings.features.channels = default_raw_channels(file);
+  preparation p;
+  const auto& first = file.recordings.front().frames.front();
+  for (const auto& c : available_channels(settings.features, first)) p.feature_names.push_back(c.name);
+  if (p.feature_names.empty()) throw std::runtime_error("none of the feature channels is in the file");
+  for (auto& r : file.recordings) {
+    unsigned subs = 1;
+    bool cut = false;
+    const auto frames = gesture_frames(r.frames, settings.segmentation, &subs, &cut);
+    gesture_sample g = extract_gesture(frames, settings.features);
+    g.sub_segments = subs;
+    if (cut) ++p.segmented;
+    p.samples.push_back(std::move(g));
+  }
+  return p;
+}
+
+}  // namespace marionette::recognizer

@@ -1,0 +1,122 @@
+#include "segmenter.hpp"
+
+#include <cmath>
+
+namespace marionette::recognizer {
+
+double accel_magnitude(const motion_frame& f) {
+  if (known(f.linear_accel)) return norm(f.linear_accel);  // eq (13)
+  if (known(f.accel)) return std::fabs(norm(f.accel) - standard_gravity);
+  return not_a_number;
+}
+
+double gyro_magnitude(const motion_frame& f) {
+  return known(f.gyro) ? norm(f.gyro) : not_a_number;
+}  // eq (14)
+
+segmenter::segmenter(segmentation_settings settings) : settings_(std::move(settings)) {}
+
+void segmenter::reset() {
+  active_ = started_ = button_ = moving_ = false;
+  gyro_time_ = 0.0;
+  sub_segments_ = 0;
+}
+
+segment_event segmenter::finish(double end_t) {
+  segment_event e;
+  if (started_) {
+    e.kind = segment_event::ended;
+    e.start_t = start_t_;
+    e.end_t = end_t;
+    e.sub_segments = sub_segments_ == 0 ? 1 : sub_segments_;
+    e.by_button = button_;
+  }
+  reset();
+  return e;
+}
+
+segment_event segmenter::flush() { return finish(button_ ? last_t_ : last_active_t_); }
+
+segment_event segmenter::push(const motion_frame& f) {
+  const double dt = seen_ ? std::max(0.0, f.t - last_t_) : 0.0;
+  seen_ = true;
+  last_t_ = f.t;
+  const double a = accel_magnitude(f), g = gyro_magnitude(f);
+  has_gyro_ = !std::isnan(g);
+  const bool accel_moving = !std::isnan(a) && a > settings_.accel_threshold;
+  const bool gyro_moving = !std::isnan(g) && g > settings_.gyro_threshold;
+  const bool moving = accel_moving || gyro_moving;
+  const bool use_button = settings_.mode != "auto";
+  const bool use_thresholds = settings_.mode != "button";
+  segment_event out;
+
+  // Button mode (4.2): press starts, release ends; motion inside still counts sub-segments.
+  if (use_button && (f.pressed & MAR_BUTTON_GESTURE)) {
+    if (started_ && !button_) out = finish(last_active_t_);
+    reset();
+    active_ = started_ = button_ = true;
+    start_t_ = last_active_t_ = f.t;
+    sub_segments_ = 0;
+    if (out.kind == segment_event::none) {
+      out.kind = segment_event::started;
+      out.start_t = f.t;
+      out.by_button = true;
+    }
+    // (an ended auto segment is reported now; the button segment's start is implied by in_gesture())
+  }
+  if (button_) {
+    if (moving) {
+      if (!moving_ && (sub_segments_ == 0 || f.t - last_active_t_ >= settings_.min_pause)) ++sub_segments_;
+      last_active_t_ = f.t;
+    }
+    moving_ = moving;
+    if (f.released & MAR_BUTTON_GESTURE) return finish(f.t);
+    if (f.t - start_t_ > settings_.max_duration) return finish(f.t);
+    return out;
+  }
+  if (!use_thresholds) return out;
+
+  // Threshold mode (4.1): moving samples, merged across pauses shorter than the temporal threshold.
+  if (active_ && !moving && f.t - last_active_t_ > settings_.merge_gap) {
+    const segment_event e = finish(last_active_t_);
+    if (e.kind != segment_event::none) return e;
+  }
+  if (moving) {
+    if (!active_) {
+      active_ = true;
+      start_t_ = f.t;
+      sub_segments_ = 1;
+    } else if (!moving_ && f.t - last_active_t_ >= settings_.min_pause) {
+      ++sub_segments_;
+    }
+    last_active_t_ = f.t;
+    if (gyro_moving) gyro_time_ += dt;
+  }
+  moving_ = moving;
+  if (active_ && !started_) {
+    const bool validated =
+        !settings_.validate_with_gyro || !has_gyro_ || gyro_time_ >= settings_.min_gyro_time;
+    if (validated && last_active_t_ - start_t_ >= settings_.min_duration) {
+      started_ = true;
+      out.kind = segment_event::started;
+      out.start_t = start_t_;
+    }
+  }
+  if (started_ && f.t - start_t_ > settings_.max_duration) return finish(f.t);
+  return out;
+}
+
+std::vector<segment_event> find_segments(std::span<const motion_frame> frames,
+                                         const segmentation_settings& s) {
+  segmenter seg(s);
+  std::vector<segment_event> out;
+  for (const auto& f : frames) {
+    const segment_event e = seg.push(f);
+    if (e.kind == segment_event::ended) out.push_back(e);
+  }
+  const segment_event e = seg.flush();
+  if (e.kind == segment_event::ended) out.push_back(e);
+  return out;
+}
+
+}  // namespace marionette::recognizer

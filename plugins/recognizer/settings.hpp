@@ -1,0 +1,40 @@
+// All settings of the recognizer, read from the stage's params (the same JSON the eval's
+// --params takes), and the params' JSON Schema. Plain values; thread-safe to read.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "classifier.hpp"
+#include "features.hpp"
+#include "segmenter.hpp"
+#include "training.hpp"
+
+namespace marionette::recognizer {
+
+struct early_settings {
+  bool enabled = true;        // partial events while a gesture is in progress
+  double interval = 0.1;      // at most one partial per this many seconds of sensor time
+  double min_progress = 0.2;  // no partial before the leading template is this far matched
+};
+
+struct recognizer_settings {
+  feature_settings features;
+  segmentation_settings segmentation;
+  dtw_settings dtw;
+  training_settings training;
+  classifier_settings classifier;  // its dtw is kept equal to `dtw`
+  early_settings early;
+  std::string store_file = "templates.json";  // inside the stage's data dir
+};
+
+// The params schema (JSON Schema subset of docs/plugins.md), every optional field with a default.
+extern const char* const recognizer_params_schema;
+
+// Reads params (defaults filled in or not); throws std::invalid_argument naming the field.
+recognizer_settings parse_settings(const nlohmann::json& params);
+
+// The settings as params JSON (round-trips through parse_settings).
+nlohmann::json settings_to_json(const recognizer_settings& s);
+
+}  // namespace marionette::recognizer

@@ -1,0 +1,124 @@
+#include "training.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace marionette::recognizer {
+
+namespace {
+
+// Distances used by selection: an incomparable pair counts as very far, not as infinity, so sums
+// stay ordered.
+double finite_or_far(double d) { return std::isfinite(d) ? d : 1e12; }
+
+double total_cost(const std::vector<std::vector<double>>& dist, const std::vector<std::size_t>& medoids) {
+  double total = 0.0;
+  for (std::size_t e = 0; e < dist.size(); ++e) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t m : medoids) best = std::min(best, e == m ? 0.0 : finite_or_far(dist[e][m]));
+    total += best;
+  }
+  return total;
+}
+
+}  // namespace
+
+std::vector<std::vector<double>> pairwise_distances(const std::vector<gesture_example>& examples,
+                                                    const dtw_settings& dtw) {
+  const std::size_t n = examples.size();
+  std::vector<std::vector<double>> d(n, std::vector<double>(n, 0.0));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      d[i][j] = d[j][i] =
+          dtw_distance(examples[i].sample.features, examples[j].sample.features, dtw).distance;
+  return d;
+}
+
+std::vector<std::size_t> select_templates(const std::vector<std::vector<double>>& dist, std::size_t k) {
+  const std::size_t n = dist.size();
+  if (n == 0) return {};
+  if (k == 0 || k >= n) {
+    std::vector<std::size_t> all(n);
+    std::iota(all.begin(), all.end(), 0);
+    return all;
+  }
+  // BUILD: start from the medoid (the paper's template), add the example that lowers the total
+  // distance most, until k.
+  std::vector<std::size_t> medoids;
+  while (medoids.size() < k) {
+    std::size_t best = n;
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (std::size_t c = 0; c < n; ++c) {
+      if (std::find(medoids.begin(), medoids.end(), c) != medoids.end()) continue;
+      auto trial = medoids;
+      trial.push_back(c);
+      const double cost = total_cost(dist, trial);
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = c;
+      }
+    }
+    medoids.push_back(best);
+  }
+  // SWAP: replace a medoid by a non-medoid while that lowers the total (k-medoids).
+  if (k > 1) {
+    bool improved = true;
+    for (int round = 0; improved && round < 20; ++round) {
+      improved = false;
+      double current = total_cost(dist, medoids);
+      for (std::size_t mi = 0; mi < medoids.size(); ++mi)
+        for (std::size_t c = 0; c < n; ++c) {
+          if (std::find(medoids.begin(), medoids.end(), c) != medoids.end()) continue;
+          auto trial = medoids;
+          trial[mi] = c;
+          const double cost = total_cost(dist, trial);
+          if (cost + 1e-12 < current) {
+            medoids = trial;
+            current = cost;
+            improved = true;
+          }
+        }
+    }
+  }
+  std::sort(medoids.begin(), medoids.end());
+  return medoids;
+}
+
+std::vector<double> nearest_template_distances(const std::vector<std::vector<double>>& dist,
+                                               const std::vector<std::size_t>& templates) {
+  std::vector<double> out;
+  for (std::size_t e = 0; e < dist.size(); ++e) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t t : templates)
+      if (t != e) best = std::min(best, dist[e][t]);
+    if (std::isfinite(best)) out.push_back(best);
+  }
+  return out;
+}
+
+double threshold_from_distances(const std::vector<double>& d, const training_settings& settings) {
+  if (d.empty()) return settings.single_example_threshold;
+  const double n = static_cast<double>(d.size());
+  const double mean = std::accumulate(d.begin(), d.end(), 0.0) / n;
+  double var = 0.0;
+  for (double x : d) var += (x - mean) * (x - mean);
+  const double sd = d.size() > 1 ? std::sqrt(var / (n - 1.0)) : 0.0;
+  const double max = *std::max_element(d.begin(), d.end());
+  if (settings.threshold_rule == "paper") return mean;
+  if (settings.threshold_rule == "margin") return mean + settings.margin_k * sd;
+  return settings.scale * std::max(mean + sd, max);
+}
+
+void train_class(gesture_class& c, const training_settings& settings, const dtw_settings& dtw) {
+  const auto dist = pairwise_distances(c.examples, dtw);
+  c.templates = select_templates(dist, settings.templates);
+  c.training_distances = nearest_template_distances(dist, c.templates);
+  if (!c.threshold_fixed) {
+    c.threshold = threshold_from_distances(c.training_distances, settings);
+    c.threshold_rule = settings.threshold_rule;
+  }
+}
+
+}  // namespace marionette::recognizer

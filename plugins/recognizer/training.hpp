@@ -1,0 +1,46 @@
+// Training of one gesture class (paper 4.2): template selection and rejection threshold. A class
+// is trained from its own examples only, so adding or removing a class never retrains another.
+// Pure functions; thread-safe.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dtw.hpp"
+#include "gesture_class.hpp"
+
+namespace marionette::recognizer {
+
+struct training_settings {
+  // Templates per class: 1 (default, the paper's rule: the example with the minimum total
+  // normalised distance to the other N-1), K (k-medoids), or 0 for all examples.
+  std::size_t templates = 1;
+  // Rejection threshold rule, from the distances D of each example to its nearest other template:
+  //   "paper"   mean(D) (the paper's rule; rejects about half of genuine gestures)
+  //   "margin"  mean(D) + margin_k * sd(D)
+  //   "scaled"  scale * max(mean(D) + sd(D), max(D)) (default; measured in docs/recognizer.md)
+  std::string threshold_rule = "scaled";
+  double margin_k = 3.0;
+  double scale = 1.5;
+  // Threshold of a class with one example (no distances to learn from); infinity accepts all.
+  double single_example_threshold = dtw_infinity;
+};
+
+// Normalised DTW distances between every pair of examples (infinity where the guard refuses).
+std::vector<std::vector<double>> pairwise_distances(const std::vector<gesture_example>& examples,
+                                                    const dtw_settings& dtw);
+
+// Step 1: template indices: the medoid, k medoids, or all.
+std::vector<std::size_t> select_templates(const std::vector<std::vector<double>>& distances, std::size_t k);
+
+// Step 2: D, the distance of each example to its nearest template other than itself.
+std::vector<double> nearest_template_distances(const std::vector<std::vector<double>>& distances,
+                                               const std::vector<std::size_t>& templates);
+
+// Step 3: the threshold from D by the rule.
+double threshold_from_distances(const std::vector<double>& d, const training_settings& settings);
+
+// All steps, on one class (keeps a fixed threshold).
+void train_class(gesture_class& c, const training_settings& settings, const dtw_settings& dtw);
+
+}  // namespace marionette::recognizer

@@ -1,0 +1,142 @@
+#include "sensor/tcp_source.hpp"
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/ip/address.hpp>
+#include <boost/asio/post.hpp>
+
+#include <chrono>
+
+namespace marionette::sensor {
+
+namespace asio = boost::asio;
+using asio::ip::tcp;
+
+tcp_source::tcp_source(sdk::host_ref host, const nlohmann::json& params)
+    : source_stage(host, params),
+      listen_(params.value("listen", std::string())),
+      connect_(params.value("connect", std::string())),
+      reconnect_min_(params.value("reconnect_min_s", 0.1)),
+      reconnect_max_(params.value("reconnect_max_s", 5.0)),
+      acceptor_(io_.context()),
+      socket_(io_.context()),
+      timer_(io_.context()),
+      parser_(new_parser()) {
+  if (listen_.empty() == connect_.empty())
+    throw sdk::bad_params("listen: give exactly one of \"listen\" or \"connect\"");
+  host_port::parse(listen_.empty() ? connect_ : listen_, listen_.empty() ? "connect" : "listen");
+  if (!(reconnect_min_ > 0.0)) throw sdk::bad_params("reconnect_min_s: must be > 0");
+  if (reconnect_max_ < reconnect_min_) throw sdk::bad_params("reconnect_max_s: must be >= reconnect_min_s");
+}
+
+tcp_source::~tcp_source() { io_.stop(); }
+
+void tcp_source::start() {
+  source_stage::start();
+  if (!listen_.empty()) {
+    const host_port hp = host_port::parse(listen_, "listen");
+    tcp::resolver resolver(io_.context());
+    const auto results = resolver.resolve(hp.host, std::to_string(hp.port), tcp::resolver::passive);
+    const tcp::endpoint endpoint = results.begin()->endpoint();
+    acceptor_.open(endpoint.protocol());
+    acceptor_.set_option(tcp::acceptor::reuse_address(true));
+    acceptor_.bind(endpoint);
+    acceptor_.listen();
+    local_port_ = acceptor_.local_endpoint().port();
+    host().info("listening for a sensor on " + endpoint.address().to_string() + ":" +
+                std::to_string(local_port_.load()));
+    do_accept();
+  } else {
+    backoff_ = reconnect_min_;
+    asio::post(io_.context(), [this] { do_connect(); });
+  }
+  io_.start();
+}
+
+void tcp_source::stop() {
+  io_.stop();
+  boost::system::error_code ignored;
+  socket_.close(ignored);
+  acceptor_.close(ignored);
+  source_stage::stop();
+}
+
+void tcp_source::do_accept() {
+  acceptor_.async_accept([this](boost::system::error_code ec, tcp::socket socket) {
+    if (ec == asio::error::operation_aborted) return;
+    if (!ec) {
+      if (socket_.is_open()) {
+        host().info("a new sensor connection replaces the current one");
+        end_session(session_);
+      }
+      host().count("connections");
+      begin_session(std::move(socket));
+    }
+    do_accept();
+  });
+}
+
+void tcp_source::do_connect() {
+  const host_port hp = host_port::parse(connect_, "connect");
+  auto resolver = std::make_shared<tcp::resolver>(io_.context());
+  resolver->async_resolve(
+      hp.host, std::to_string(hp.port),
+      [this, resolver](boost::system::error_code ec, tcp::resolver::results_type results) {
+        if (ec == asio::error::operation_aborted) return;
+        if (ec) return schedule_reconnect();
+        auto socket = std::make_shared<tcp::socket>(io_.context());
+        asio::async_connect(*socket, results,
+                            [this, socket](boost::system::error_code ec, const tcp::endpoint&) {
+                              if (ec == asio::error::operation_aborted) return;
+                              if (ec) {
+                                host().count("connect_failures");
+                                return schedule_reconnect();
+                              }
+                              backoff_ = reconnect_min_;
+                              host().count("connections");
+                              begin_session(std::move(*socket));
+                            });
+      });
+}
+
+// Exponential backoff: min, 2 min, 4 min, ... up to max; reset by a successful connect.
+void tcp_source::schedule_reconnect() {
+  timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(backoff_)));
+  backoff_ = std::min(backoff_ * 2.0, reconnect_max_);
+  timer_.async_wait([this](boost::system::error_code ec) {
+    if (!ec) do_connect();
+  });
+}
+
+void tcp_source::begin_session(tcp::socket socket) {
+  socket_ = std::move(socket);
+  boost::system::error_code ignored;
+  socket_.set_option(tcp::no_delay(true), ignored);
+  parser_->reset();
+  set_connected(true);
+  do_read(++session_);
+}
+
+void tcp_source::do_read(uint64_t session) {
+  socket_.async_read_some(asio::buffer(buffer_),
+                          [this, session](boost::system::error_code ec, std::size_t n) {
+                            if (session != session_) return;  // a replaced connection
+                            if (n > 0)
+                              parser_->feed(std::string_view(buffer_.data(), n), host().now(), *this);
+                            if (ec) return end_session(session);
+                            do_read(session);
+                          });
+}
+
+void tcp_source::end_session(uint64_t session) {
+  if (session != session_ || !socket_.is_open()) return;
+  parser_->finish(host().now(), *this);
+  boost::system::error_code ignored;
+  socket_.shutdown(tcp::socket::shutdown_both, ignored);
+  socket_.close(ignored);
+  ++session_;
+  set_connected(false);
+  if (!connect_.empty()) schedule_reconnect();
+}
+
+}  // namespace marionette::sensor

@@ -1,0 +1,68 @@
+// sensor.tcp: samples from a TCP stream, either a sensor that connects in (`listen`) or a
+// sensor's server this stage connects to (`connect`, reconnecting with exponential backoff).
+#pragma once
+
+#include "sensor/source_stage.hpp"
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+
+#include <array>
+#include <atomic>
+#include <memory>
+
+namespace marionette::sensor {
+
+// One sensor at a time: in listen mode a new connection replaces the current one (a sensor that
+// lost Wi-Fi reconnects before the old socket times out). All socket work runs on the stage's
+// I/O thread; start/stop on the main thread.
+class tcp_source final : public source_stage {
+ public:
+  static constexpr sdk::stage_info info{
+      "sensor.tcp",
+      MAR_KIND_SENSOR,
+      "1.0.0",
+      "IMU samples over TCP: listen for a sensor or connect to one",
+      R"({"type": "object", "additionalProperties": false, "properties": {)"
+      R"("listen": {"type": "string", "default": "", "description": "host:port to accept a sensor on"},)"
+      R"("connect": {"type": "string", "default": "", "description": "host:port of a sensor's server to connect to"},)"
+      R"("reconnect_min_s": {"type": "number", "exclusiveMinimum": 0, "default": 0.1, "description": "first reconnect delay, s"},)"
+      R"("reconnect_max_s": {"type": "number", "exclusiveMinimum": 0, "default": 5, "description": "reconnect delay cap, s; the delay doubles up to it"},)" MARIONETTE_SENSOR_COMMON_PROPERTIES
+      "}}",
+      0,
+      MAR_MASK(MAR_MSG_IMU)};
+
+  tcp_source(sdk::host_ref host, const nlohmann::json& params);
+  ~tcp_source() override;
+
+  void start() override;
+  void stop() override;
+
+  // The port actually listened on (useful with port 0); 0 in connect mode or before start.
+  uint16_t local_port() const { return local_port_.load(); }
+
+ private:
+  void do_accept();
+  void do_connect();
+  void schedule_reconnect();
+  void begin_session(boost::asio::ip::tcp::socket socket);
+  void do_read(uint64_t session);
+  void end_session(uint64_t session);
+
+  std::string listen_;
+  std::string connect_;
+  double reconnect_min_;
+  double reconnect_max_;
+  double backoff_ = 0.0;
+  std::atomic<uint16_t> local_port_{0};
+
+  io_thread io_;
+  boost::asio::ip::tcp::acceptor acceptor_;
+  boost::asio::ip::tcp::socket socket_;
+  boost::asio::steady_timer timer_;
+  uint64_t session_ = 0;  // bumped per connection, so stale handlers of a replaced one are ignored
+  std::unique_ptr<sample_parser> parser_;
+  std::array<char, 4096> buffer_{};
+};
+
+}  // namespace marionette::sensor

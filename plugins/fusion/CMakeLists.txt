@@ -1,0 +1,22 @@
+# The fusion plugin: calibration, low-pass, the complementary filter (paper and robust modes),
+# gravity removal, and the BROAD eval the CLI runs.
+add_library(marionette_fusion_core STATIC
+  lowpass.cpp
+  preprocessing.cpp
+  paper_filter.cpp
+  rest_detector.cpp
+  gyro_bias_estimator.cpp
+  mag_disturbance.cpp
+  robust_filter.cpp
+  fusion_params.cpp
+  fusion_params_schema.cpp
+  fusion_engine.cpp
+  complementary_stage.cpp
+  broad_csv.cpp
+  broad_metric.cpp
+  fusion_eval.cpp)
+add_library(marionette::fusion_core ALIAS marionette_fusion_core)
+target_include_directories(marionette_fusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(marionette_fusion_core PUBLIC marionette::api nlohmann_json::nlohmann_json fmt::fmt)
+
+marionette_add_plugin(marionette_fusion SOURCES module.cpp LIBS marionette::fusion_core)

@@ -1,0 +1,126 @@
+#include "complementary_stage.hpp"
+
+#include <fmt/format.h>
+#include <marionette/atomic_file.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "fusion_plugin.hpp"
+
+namespace marionette::fusion {
+
+namespace {
+
+fusion_settings settings_from(const nlohmann::json& params) {
+  try {
+    return parse_fusion_params(params);
+  } catch (const params_error& e) {
+    throw sdk::bad_params(e.what());
+  }
+}
+
+bool finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+
+size_t describe_thunk(const mar_stage* stage, char* buffer, size_t size) {
+  const auto* box = static_cast<const sdk::detail::stage_box*>(stage->impl);
+  const std::string text = static_cast<const complementary_stage&>(*box->object).describe_state();
+  if (buffer != nullptr && size > 0) {
+    const size_t n = std::min(size - 1, text.size());
+    std::memcpy(buffer, text.data(), n);
+    buffer[n] = '\0';
+  }
+  return text.size();
+}
+
+}  // namespace
+
+complementary_stage::complementary_stage(sdk::host_ref host, const nlohmann::json& params)
+    : stage(host), engine_(settings_from(params)) {
+  state_ext_.describe = &describe_thunk;
+  if (engine_.robust() != nullptr && engine_.settings().persist_bias && !host.data_dir().empty()) {
+    bias_file_ = std::filesystem::path(host.data_dir()) / "gyro_bias.json";
+    load_bias();
+  }
+}
+
+void complementary_stage::load_bias() {
+  std::ifstream in(bias_file_);
+  if (!in) return;  // nothing saved yet
+  try {
+    std::stringstream text;
+    text << in.rdbuf();
+    const nlohmann::json j = nlohmann::json::parse(text.str());
+    const auto& b = j.at("bias_rads");
+    const vec3 bias{b.at(0).get<double>(), b.at(1).get<double>(), b.at(2).get<double>()};
+    const double sigma = j.at("sigma_rads").get<double>();
+    if (!std::isfinite(bias[0] + bias[1] + bias[2] + sigma)) throw std::runtime_error("non-finite value");
+    engine_.restore_gyro_bias(bias, sigma);
+    restored_ = true;
+    host().info(fmt::format("restored gyro bias [{:.5f}, {:.5f}, {:.5f}] rad/s from {}", bias[0], bias[1],
+                            bias[2], bias_file_.string()));
+  } catch (const std::exception& e) {
+    host().warn("ignoring " + bias_file_.string() + ": " + e.what());
+  }
+}
+
+bool complementary_stage::save_bias() {
+  if (bias_file_.empty()) return true;
+  const vec3 b = engine_.gyro_bias();
+  const nlohmann::json j = {{"bias_rads", {b[0], b[1], b[2]}}, {"sigma_rads", engine_.gyro_bias_sigma()}};
+  try {
+    sdk::write_file_atomically(bias_file_, j.dump() + "\n");
+    ++saves_;
+    return true;
+  } catch (const std::exception& e) {
+    host().warn(std::string("cannot save the gyro bias: ") + e.what());
+    return false;
+  }
+}
+
+mar_status complementary_stage::process(const mar_message& message) {
+  if (message.type != MAR_MSG_IMU || message.as.imu == nullptr) return MAR_UNSUPPORTED;
+  const mar_imu_sample& in = *message.as.imu;
+  if (!std::isfinite(in.t) || !finite3(in.gyro) || !finite3(in.accel)) {
+    host().count("dropped", "non_finite");
+    return MAR_DROPPED;
+  }
+  if (have_t_ && !(in.t > last_t_)) {
+    host().count("dropped", "time_not_increasing");
+    return MAR_DROPPED;
+  }
+  last_t_ = in.t;
+  have_t_ = true;
+  mar_motion_sample out{};
+  engine_.process(in, out);
+  const bool rest = (out.flags & MAR_MOTION_REST) != 0;
+  // A rest has just ended: its bias estimate is the best one we have; keep it across restarts.
+  if (was_at_rest_ && !rest) save_bias();
+  was_at_rest_ = rest;
+  return host().emit(out);
+}
+
+void complementary_stage::stop() { save_bias(); }
+
+const void* complementary_stage::extension(std::string_view id) const {
+  return id == MARIONETTE_EXT_STATE ? &state_ext_ : nullptr;
+}
+
+std::string complementary_stage::describe_state() const {
+  const vec3 b = engine_.gyro_bias();
+  nlohmann::json j = {{"mode", engine_.robust() ? "robust" : "paper"},
+                      {"gyro_bias_rads", {b[0], b[1], b[2]}},
+                      {"gyro_bias_sigma_rads", engine_.gyro_bias_sigma()},
+                      {"samples", engine_.samples()},
+                      {"restored", restored_},
+                      {"saves", saves_}};
+  j["file"] = bias_file_.empty() ? nlohmann::json(nullptr) : nlohmann::json(bias_file_.string());
+  return j.dump();
+}
+
+}  // namespace marionette::fusion
+
+MARIONETTE_DEFINE_PLUGIN(marionette_fusion_plugin_entry, "marionette-fusion", "1.0.0",
+                         marionette::fusion::complementary_stage)

@@ -1,0 +1,7 @@
+marionette_add_test(marionette_synthesizer_tests
+  SOURCES
+    bvh_test.cpp
+    fastica_test.cpp
+    retarget_test.cpp
+    style_synthesis_test.cpp
+  LIBS marionette::synthesizer_core)

@@ -47,45 +47,53 @@ std::vector<feature_channel> available_channels(const feature_settings& settings
   return out;
 }
 
-series raw_features(std::span<const motion_frame> frames, const std::vector<feature_channel>& channels) {
-  std::size_t dims = 0;
-  if (!frames.empty())
-    for (const auto& c : channels) dims += channel_width(c.name, frames.front());
-  series s(dims);
-  if (frames.empty() || dims == 0) return s;
-  s.values.reserve(frames.size() * dims);
-  s.t.reserve(frames.size());
-  std::vector<double> row(dims);
-  vec3 euler_start = frames.front().euler, euler_prev = euler_start, euler_unwrapped{0, 0, 0};
-  for (const auto& f : frames) {
-    std::size_t k = 0;
-    for (const auto& c : channels) {
-      if (c.name == "extra") {
-        for (std::size_t e = 0; e < frames.front().extra.size(); ++e)
-          row[k++] = e < f.extra.size() ? f.extra[e] : not_a_number;
-      } else if (c.name == "euler") {
-        // Unwrapped, relative to the gesture's first sample, so a yaw near +-pi stays continuous.
-        for (int a = 0; a < 3; ++a) {
-          euler_unwrapped[a] += wrap_angle(f.euler[a] - euler_prev[a]);
-          row[k++] = euler_unwrapped[a];
-        }
-        euler_prev = f.euler;
-      } else {
-        const vec3& v = group_of(f, c.name);
-        for (int a = 0; a < 3; ++a) row[k++] = v[a];
+feature_stream::feature_stream(std::vector<feature_channel> channels, const motion_frame& first)
+    : channels_(std::move(channels)), extra_(first.extra.size()), euler_prev_(first.euler) {
+  for (const auto& c : channels_) dims_ += channel_width(c.name, first);
+}
+
+void feature_stream::push(const motion_frame& f, double* row) {
+  std::size_t k = 0;
+  for (const auto& c : channels_) {
+    if (c.name == "extra") {
+      for (std::size_t e = 0; e < extra_; ++e) row[k++] = e < f.extra.size() ? f.extra[e] : not_a_number;
+    } else if (c.name == "euler") {
+      // Unwrapped, relative to the gesture's first sample, so a yaw near +-pi stays continuous.
+      for (int a = 0; a < 3; ++a) {
+        euler_unwrapped_[a] += wrap_angle(f.euler[a] - euler_prev_[a]);
+        row[k++] = euler_unwrapped_[a];
       }
+      euler_prev_ = f.euler;
+    } else {
+      const vec3& v = group_of(f, c.name);
+      for (int a = 0; a < 3; ++a) row[k++] = v[a];
     }
-    for (double& v : row)
-      if (std::isnan(v)) v = 0.0;
+  }
+  for (std::size_t d = 0; d < dims_; ++d)
+    if (std::isnan(row[d])) row[d] = 0.0;
+}
+
+series raw_features(std::span<const motion_frame> frames, const std::vector<feature_channel>& channels) {
+  if (frames.empty()) return series(0);
+  feature_stream stream(channels, frames.front());
+  series s(stream.dims());
+  if (stream.dims() == 0) return s;
+  s.values.reserve(frames.size() * stream.dims());
+  s.t.reserve(frames.size());
+  std::vector<double> row(stream.dims());
+  for (const auto& f : frames) {
+    stream.push(f, row.data());
     s.push_back(row, f.t);
   }
-  (void)euler_start;
   return s;
 }
 
 void normalise_features(series& features, std::span<const motion_frame> frames,
-                        const std::vector<feature_channel>& channels, const feature_settings& settings) {
+                        const std::vector<feature_channel>& channels, const feature_settings& settings,
+                        std::vector<double>* offsets, std::vector<double>* scales) {
   const std::size_t n = features.length(), dims = features.dims;
+  if (offsets) offsets->assign(dims, 0.0);
+  if (scales) scales->assign(dims, 1.0);
   if (n == 0) return;
   std::size_t k = 0;
   for (const auto& c : channels) {
@@ -105,6 +113,8 @@ void normalise_features(series& features, std::span<const motion_frame> frames,
       }
       for (std::size_t i = 0; i < n; ++i)
         features.values[i * dims + d] = (features.values[i * dims + d] - offset) * scale * c.weight;
+      if (offsets) (*offsets)[d] = offset;
+      if (scales) (*scales)[d] = scale * c.weight;
     }
     k += width;
   }
@@ -149,7 +159,7 @@ gesture_sample extract_gesture(std::span<const motion_frame> frames, const featu
   if (frames.empty()) return g;
   const auto channels = available_channels(settings, frames.front());
   g.features = raw_features(frames, channels);
-  normalise_features(g.features, frames, channels, settings);
+  normalise_features(g.features, frames, channels, settings, &g.offset, &g.scale);
   g.duration = frames.back().t - frames.front().t;
   g.amplitude = motion_amplitude(frames);
   g.orientation = mean_orientation(frames);

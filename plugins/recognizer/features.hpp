@@ -43,6 +43,9 @@ struct gesture_sample {
   double amplitude = 0.0;   // RMS of the motion magnitude (gravity-free accel, else gyro), SI
   vec3 orientation = nan3;  // circular mean of roll, pitch, yaw over the gesture, rad
   unsigned sub_segments = 1;
+  // Per dimension: features = (raw - offset) * scale (scale includes the channel weight), so a
+  // live prefix can be put in this gesture's units (early recognition).
+  std::vector<double> offset, scale;
 };
 
 // Width of each channel group in frames like `sample` (0 when the frames lack it).
@@ -55,7 +58,21 @@ std::vector<feature_channel> available_channels(const feature_settings& settings
 series raw_features(std::span<const motion_frame> frames, const std::vector<feature_channel>& channels);
 // Step 2: per-channel normalisation and weights, in place.
 void normalise_features(series& features, std::span<const motion_frame> frames,
-                        const std::vector<feature_channel>& channels, const feature_settings& settings);
+                        const std::vector<feature_channel>& channels, const feature_settings& settings,
+                        std::vector<double>* offset = nullptr, std::vector<double>* scale = nullptr);
+
+// Raw feature rows one frame at a time (the same rows as raw_features). Not thread-safe.
+class feature_stream {
+ public:
+  feature_stream(std::vector<feature_channel> channels, const motion_frame& first);
+  std::size_t dims() const { return dims_; }
+  void push(const motion_frame& f, double* row);
+
+ private:
+  std::vector<feature_channel> channels_;
+  std::size_t dims_ = 0, extra_ = 0;
+  vec3 euler_prev_{}, euler_unwrapped_{};
+};
 // Step 3: the variation statistics.
 double motion_amplitude(std::span<const motion_frame> frames);
 vec3 mean_orientation(std::span<const motion_frame> frames);

@@ -7,6 +7,7 @@
 
 #include "classifier.hpp"
 #include "features.hpp"
+#include "params_schema.hpp"
 #include "segmenter.hpp"
 #include "training.hpp"
 
@@ -27,9 +28,6 @@ struct recognizer_settings {
   early_settings early;
   std::string store_file = "templates.json";  // inside the stage's data dir
 };
-
-// The params schema (JSON Schema subset of docs/plugins.md), every optional field with a default.
-extern const char* const recognizer_params_schema;
 
 // Reads params (defaults filled in or not); throws std::invalid_argument naming the field.
 recognizer_settings parse_settings(const nlohmann::json& params);

@@ -1,0 +1,74 @@
+// The JSON Schema of the recognizer.dtw params (the subset the daemon validates; every optional
+// field has its default).
+#pragma once
+
+namespace marionette::recognizer {
+
+inline constexpr char recognizer_params_schema[] = R"json({
+  "type": "object",
+  "additionalProperties": false,
+  "properties": {
+    "features": {
+      "type": "object", "additionalProperties": false, "default": {},
+      "properties": {
+        "channels": {
+          "type": "array", "minItems": 1,
+          "default": [{"name": "linear_accel", "weight": 1.0}, {"name": "gyro", "weight": 1.0}, {"name": "euler", "weight": 1.0}],
+          "items": {"type": "object", "additionalProperties": false, "required": ["name"],
+                    "properties": {"name": {"type": "string", "enum": ["linear_accel", "gyro", "euler", "accel", "mag", "extra"]},
+                                   "weight": {"type": "number", "minimum": 0, "default": 1.0}}}
+        },
+        "normalise": {"type": "string", "enum": ["zscore", "none"], "default": "zscore"},
+        "zscore_floor": {"type": "number", "exclusiveMinimum": 0, "default": 0.05}
+      }
+    },
+    "segmentation": {
+      "type": "object", "additionalProperties": false, "default": {},
+      "properties": {
+        "mode": {"type": "string", "enum": ["both", "auto", "button", "off"], "default": "both"},
+        "accel_threshold_g": {"type": "number", "minimum": 0, "default": 0.2},
+        "gyro_threshold_dps": {"type": "number", "minimum": 0, "default": 20},
+        "merge_gap": {"type": "number", "minimum": 0, "default": 0.3},
+        "min_pause": {"type": "number", "minimum": 0, "default": 0.1},
+        "min_duration": {"type": "number", "minimum": 0, "default": 0.15},
+        "max_duration": {"type": "number", "exclusiveMinimum": 0, "default": 10},
+        "validate_with_gyro": {"type": "boolean", "default": true},
+        "min_gyro_time": {"type": "number", "minimum": 0, "default": 0.04}
+      }
+    },
+    "dtw": {
+      "type": "object", "additionalProperties": false, "default": {},
+      "properties": {
+        "band": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 0.1},
+        "max_length_ratio": {"type": "number", "minimum": 1, "default": 2}
+      }
+    },
+    "training": {
+      "type": "object", "additionalProperties": false, "default": {},
+      "properties": {
+        "templates": {"type": ["integer", "string"], "default": 1, "description": "templates per class: a count or \"all\""},
+        "threshold_rule": {"type": "string", "enum": ["scaled", "margin", "paper"], "default": "scaled"},
+        "margin_k": {"type": "number", "minimum": 0, "default": 3},
+        "scale": {"type": "number", "exclusiveMinimum": 0, "default": 1.5}
+      }
+    },
+    "recognition": {
+      "type": "object", "additionalProperties": false, "default": {},
+      "properties": {
+        "candidates": {"type": "integer", "minimum": 1, "maximum": 16, "default": 3},
+        "null_class": {"type": "boolean", "default": true}
+      }
+    },
+    "early": {
+      "type": "object", "additionalProperties": false, "default": {},
+      "properties": {
+        "enabled": {"type": "boolean", "default": true},
+        "interval": {"type": "number", "minimum": 0, "default": 0.1},
+        "min_progress": {"type": "number", "minimum": 0, "maximum": 1, "default": 0.2}
+      }
+    },
+    "store_file": {"type": "string", "minLength": 1, "pattern": "^[A-Za-z0-9._-]+$", "default": "templates.json"}
+  }
+})json";
+
+}  // namespace marionette::recognizer

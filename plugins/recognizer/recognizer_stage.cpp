@@ -1,0 +1,364 @@
+#include "recognizer_stage.hpp"
+
+#include <marionette/atomic_file.hpp>
+
+#include <fmt/format.h>
+#include <cstring>
+
+namespace marionette::recognizer {
+
+namespace {
+
+// Feature dimensions the stage's frames give (every group of a mar_motion_sample is known).
+std::size_t motion_dims(const feature_settings& f) {
+  motion_frame sample;
+  sample.accel = sample.gyro = sample.mag = sample.linear_accel = sample.euler = vec3{0, 0, 0};
+  std::size_t dims = 0;
+  for (const auto& c : available_channels(f, sample)) dims += channel_width(c.name, sample);
+  return dims;
+}
+
+vec3 vec3_field(const nlohmann::json& j, const char* key, const std::string& path) {
+  if (!j.contains(key)) return nan3;
+  const auto& v = j.at(key);
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+    throw sdk::http_error(422, "invalid example", path + "." + key + ": must be an array of 3 numbers");
+  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+}
+
+nlohmann::json object_body(const sdk::http_request& request) {
+  nlohmann::json body = request.json();
+  if (!body.is_object()) throw sdk::http_error(400, "body must be a JSON object");
+  return body;
+}
+
+double nan_if_missing(double x) { return x; }
+
+}  // namespace
+
+recognizer_stage::recognizer_stage(sdk::host_ref host, const nlohmann::json& params) : stage(host) {
+  try {
+    settings_ = parse_settings(params);
+  } catch (const std::invalid_argument& e) {
+    throw sdk::bad_params(e.what());
+  }
+  settings_.classifier.dtw = settings_.dtw;
+  dims_ = motion_dims(settings_.features);
+  if (dims_ == 0)
+    throw sdk::bad_params("features.channels: no channel a motion sample carries (\"extra\" is for files)");
+  const std::string dir = host.data_dir();
+  if (!dir.empty()) {
+    store_path_ = std::filesystem::path(dir) / settings_.store_file;
+    classes_ = load_store(store_path_, dims_);
+    for (auto& c : classes_) train_class(c, settings_.training, settings_.dtw);
+    for (const auto& c : classes_) next_example_ += c.examples.size();
+  }
+  live_ = std::make_unique<live_recognizer>(settings_, &classes_);
+  state_ext_.describe = &recognizer_stage::describe_state;
+  add_routes();
+}
+
+const void* recognizer_stage::extension(std::string_view id) const {
+  if (id == MARIONETTE_EXT_STATE) return &state_ext_;
+  return nullptr;
+}
+
+size_t recognizer_stage::describe_state(const mar_stage* stage, char* buffer, size_t size) {
+  const auto* self =
+      static_cast<const recognizer_stage*>(static_cast<sdk::detail::stage_box*>(stage->impl)->object.get());
+  std::size_t examples = 0;
+  for (const auto& c : self->classes_) examples += c.examples.size();
+  const std::string text = nlohmann::json{
+      {"file", self->store_path_.string()},
+      {"classes", self->classes_.size()},
+      {"examples", examples}}.dump();
+  if (size > 0) {
+    const std::size_t n = std::min(size - 1, text.size());
+    std::memcpy(buffer, text.data(), n);
+    buffer[n] = '\0';
+  }
+  return text.size();
+}
+
+void recognizer_stage::save() {
+  if (store_path_.empty()) return;
+  save_store(store_path_, classes_, dims_);
+}
+
+void recognizer_stage::changed() {
+  live_->classes_changed();
+  save();
+  host().gauge("templates", static_cast<double>(classes_.size()));
+}
+
+gesture_class& recognizer_stage::find_class(const std::string& name) {
+  for (auto& c : classes_)
+    if (c.name == name) return c;
+  throw sdk::http_error(404, "unknown template", name);
+}
+
+void recognizer_stage::add_example(const std::string& name, gesture_example e) {
+  auto it =
+      std::find_if(classes_.begin(), classes_.end(), [&](const gesture_class& c) { return c.name == name; });
+  if (it == classes_.end()) {
+    gesture_class c;
+    c.name = name;
+    classes_.push_back(std::move(c));
+    it = classes_.end() - 1;
+  }
+  if (e.id.empty()) e.id = fmt::format("e{}", next_example_++);
+  for (const auto& other : it->examples)
+    if (other.id == e.id) throw sdk::http_error(409, "example exists", e.id);
+  it->examples.push_back(std::move(e));
+  train_class(*it, settings_.training, settings_.dtw);  // only this class is retrained
+  changed();
+}
+
+gesture_example recognizer_stage::example_from_body(const nlohmann::json& body, const std::string& path,
+                                                    std::size_t index) const {
+  if (!body.is_object()) throw sdk::http_error(422, "invalid example", path + ": must be an object");
+  if (body.contains("features")) {
+    try {
+      return example_from_json(body, path, dims_);
+    } catch (const std::invalid_argument& e) {
+      throw sdk::http_error(422, "invalid example", e.what());
+    }
+  }
+  if (!body.contains("samples") || !body.at("samples").is_array())
+    throw sdk::http_error(422, "invalid example",
+                          path + ": needs \"samples\" (motion samples) or \"features\"");
+  const auto& samples = body.at("samples");
+  if (samples.size() < 3)
+    throw sdk::http_error(422, "invalid example", path + ".samples: needs at least 3 samples");
+  std::vector<motion_frame> frames;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto& s = samples[i];
+    const std::string sp = path + ".samples[" + std::to_string(i) + "]";
+    if (!s.is_object() || !s.contains("t") || !s.at("t").is_number())
+      throw sdk::http_error(422, "invalid example", sp + ": needs a number \"t\"");
+    motion_frame f;
+    f.t = s.at("t").get<double>();
+    if (!frames.empty() && f.t < frames.back().t)
+      throw sdk::http_error(422, "invalid example", sp + ".t: goes backwards");
+    f.linear_accel = vec3_field(s, "linear_accel", sp);
+    f.gyro = vec3_field(s, "gyro", sp);
+    f.euler = vec3_field(s, "euler", sp);
+    f.accel = vec3_field(s, "accel", sp);
+    f.mag = vec3_field(s, "mag", sp);
+    for (const auto& c : settings_.features.channels)
+      if (c.name != "extra" && channel_width(c.name, f) == 0)
+        throw sdk::http_error(422, "invalid example", sp + ": missing \"" + c.name + "\"");
+    frames.push_back(f);
+  }
+  gesture_example e;
+  if (body.contains("id") && body.at("id").is_string()) e.id = body.at("id").get<std::string>();
+  e.sample = extract_gesture(frames, settings_.features);
+  (void)index;
+  return e;
+}
+
+void recognizer_stage::add_routes() {
+  // GET /api/templates: summaries; ?export=1: the whole set with data (for import elsewhere).
+  rest().add("GET", "/api/templates", false, [this](const sdk::http_request& r) {
+    if (r.target.find("export=1") != std::string_view::npos ||
+        r.target.find("export=true") != std::string_view::npos)
+      return sdk::http_response::json(store_to_json(classes_, dims_));
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& c : classes_) list.push_back(class_to_json(c, false));
+    return sdk::http_response::json({{"templates", list}, {"dims", dims_}});
+  });
+  // POST /api/templates: one class {"name", "examples", "threshold"?}, or an import
+  // {"classes": [...], "replace": bool} of an exported set.
+  rest().add("POST", "/api/templates", true, [this](const sdk::http_request& r) {
+    const nlohmann::json body = object_body(r);
+    if (body.contains("classes")) {
+      std::vector<gesture_class> incoming;
+      try {
+        incoming = store_from_json(body, dims_);
+      } catch (const std::invalid_argument& e) {
+        throw sdk::http_error(422, "invalid template set", e.what());
+      }
+      const bool replace = body.value("replace", false);
+      if (!replace)
+        for (const auto& c : incoming)
+          for (const auto& old : classes_)
+            if (old.name == c.name) throw sdk::http_error(409, "template exists", c.name);
+      if (replace) classes_.clear();
+      for (auto& c : incoming) {
+        train_class(c, settings_.training, settings_.dtw);
+        next_example_ += c.examples.size();
+        classes_.push_back(std::move(c));
+      }
+      changed();
+      return sdk::http_response::json({{"imported", incoming.size()}, {"classes", classes_.size()}}, 201);
+    }
+    if (!body.contains("name") || !body.at("name").is_string())
+      throw sdk::http_error(422, "invalid template", "name: is required (a string)");
+    const std::string name = body.at("name").get<std::string>();
+    if (!valid_class_name(name))
+      throw sdk::http_error(422, "invalid template", "name: must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
+    for (const auto& c : classes_)
+      if (c.name == name) throw sdk::http_error(409, "template exists", name);
+    if (!body.contains("examples") || !body.at("examples").is_array() || body.at("examples").empty())
+      throw sdk::http_error(422, "invalid template", "examples: must be a non-empty array");
+    gesture_class c;
+    c.name = name;
+    const auto& ex = body.at("examples");
+    for (std::size_t i = 0; i < ex.size(); ++i) {
+      gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);
+      if (e.id.empty()) e.id = fmt::format("e{}", next_example_++);
+      c.examples.push_back(std::move(e));
+    }
+    if (body.contains("threshold") && !body.at("threshold").is_null()) {
+      if (!body.at("threshold").is_number() || body.at("threshold").get<double>() < 0)
+        throw sdk::http_error(422, "invalid template", "threshold: must be a number >= 0");
+      c.threshold = body.at("threshold").get<double>();
+      c.threshold_fixed = true;
+    }
+    train_class(c, settings_.training, settings_.dtw);
+    classes_.push_back(std::move(c));
+    changed();
+    return sdk::http_response::json(class_to_json(classes_.back(), false), 201);
+  });
+  rest().add("GET", "/api/templates/{name}", false, [this](const sdk::http_request& r) {
+    return sdk::http_response::json(class_to_json(find_class(std::string(r.param("name"))), true));
+  });
+  // PUT /api/templates/{name}: replaces the examples and/or sets the threshold (null: learned).
+  rest().add("PUT", "/api/templates/{name}", true, [this](const sdk::http_request& r) {
+    gesture_class& c = find_class(std::string(r.param("name")));
+    const nlohmann::json body = object_body(r);
+    if (body.contains("name") && body.at("name") != c.name)
+      throw sdk::http_error(422, "invalid template", "name: does not match the URL");
+    gesture_class updated = c;
+    if (body.contains("examples")) {
+      if (!body.at("examples").is_array() || body.at("examples").empty())
+        throw sdk::http_error(422, "invalid template", "examples: must be a non-empty array");
+      updated.examples.clear();
+      const auto& ex = body.at("examples");
+      for (std::size_t i = 0; i < ex.size(); ++i) {
+        gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);
+        if (e.id.empty()) e.id = fmt::format("e{}", next_example_++);
+        updated.examples.push_back(std::move(e));
+      }
+    }
+    if (body.contains("threshold")) {
+      const auto& t = body.at("threshold");
+      if (t.is_null()) {
+        updated.threshold_fixed = false;
+      } else if (t.is_number() && t.get<double>() >= 0) {
+        updated.threshold = t.get<double>();
+        updated.threshold_fixed = true;
+      } else {
+        throw sdk::http_error(422, "invalid template", "threshold: must be a number >= 0 or null");
+      }
+    }
+    train_class(updated, settings_.training, settings_.dtw);
+    c = std::move(updated);
+    changed();
+    return sdk::http_response::json(class_to_json(c, false));
+  });
+  rest().add("DELETE", "/api/templates/{name}", true, [this](const sdk::http_request& r) {
+    const std::string name(r.param("name"));
+    find_class(name);
+    std::erase_if(classes_, [&](const gesture_class& c) { return c.name == name; });
+    changed();
+    return sdk::http_response::json({{"deleted", name}});
+  });
+  rest().add("POST", "/api/templates/{name}/examples", true, [this](const sdk::http_request& r) {
+    const std::string name(r.param("name"));
+    find_class(name);
+    gesture_example e = example_from_body(object_body(r), "example", 0);
+    add_example(name, std::move(e));
+    return sdk::http_response::json(class_to_json(find_class(name), false), 201);
+  });
+  // POST /api/recordings {"template": name, "mode": "next" | "manual"}.
+  rest().add("POST", "/api/recordings", true, [this](const sdk::http_request& r) {
+    const nlohmann::json body = object_body(r);
+    if (recording_) throw sdk::http_error(409, "recording in progress", recording_->template_name);
+    if (!body.contains("template") || !body.at("template").is_string())
+      throw sdk::http_error(422, "invalid recording", "template: is required (a string)");
+    const std::string name = body.at("template").get<std::string>();
+    if (!valid_class_name(name))
+      throw sdk::http_error(422, "invalid recording",
+                            "template: must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
+    const std::string mode = body.value("mode", "next");
+    if (mode != "next" && mode != "manual")
+      throw sdk::http_error(422, "invalid recording", "mode: must be \"next\" or \"manual\"");
+    recording_ = recording{name, mode == "manual", {}};
+    return sdk::http_response::json({{"recording", {{"template", name}, {"mode", mode}}}}, 202);
+  });
+  rest().add("POST", "/api/recordings/stop", true, [this](const sdk::http_request&) {
+    if (!recording_) throw sdk::http_error(409, "no recording in progress");
+    recording rec = std::move(*recording_);
+    recording_.reset();
+    if (!rec.manual) return sdk::http_response::json({{"stopped", rec.template_name}, {"example", nullptr}});
+    if (rec.frames.size() < 3)
+      throw sdk::http_error(422, "recording too short", fmt::format("{} samples", rec.frames.size()));
+    gesture_example e;
+    e.sample = extract_gesture(rec.frames, settings_.features);
+    add_example(rec.template_name, std::move(e));
+    const auto& c = find_class(rec.template_name);
+    return sdk::http_response::json({{"stopped", rec.template_name}, {"example", c.examples.back().id}}, 201);
+  });
+}
+
+void recognizer_stage::emit(const gesture_report& r) {
+  std::vector<mar_gesture_candidate> candidates;
+  for (const auto& c : r.candidates) candidates.push_back({c.name.c_str(), c.distance, c.threshold});
+  mar_gesture_event e{};
+  e.t = r.t;
+  e.kind = r.kind;
+  e.name = r.name.empty() ? nullptr : r.name.c_str();
+  e.distance = r.distance;
+  e.threshold = r.threshold;
+  e.start_t = r.start_t;
+  e.end_t = r.end_t;
+  e.progress = r.progress;
+  e.speed = r.var.speed;
+  e.duration = r.var.duration;
+  e.amplitude = r.var.amplitude;
+  for (int k = 0; k < 3; ++k) e.orientation[k] = r.var.orientation[k];
+  e.sub_segments = r.sub_segments;
+  e.candidate_count = static_cast<uint32_t>(candidates.size());
+  e.candidates = candidates.empty() ? nullptr : candidates.data();
+  host().emit(e);
+  switch (r.kind) {
+    case MAR_GESTURE_RECOGNIZED:
+      host().count("recognized");
+      break;
+    case MAR_GESTURE_REJECTED:
+      host().count("rejected");
+      break;
+    case MAR_GESTURE_PARTIAL:
+      host().count("partial");
+      break;
+    default:
+      break;
+  }
+}
+
+mar_status recognizer_stage::process(const mar_message& m) {
+  if (m.type != MAR_MSG_MOTION || m.as.motion == nullptr) return MAR_DROPPED;
+  const motion_frame f = frame_from_motion(*m.as.motion);
+  if (recording_ && recording_->manual) recording_->frames.push_back(f);
+  for (const gesture_report& r : live_->push(f)) {
+    if (r.kind == MAR_GESTURE_END && recording_ && !recording_->manual && r.sample) {
+      gesture_example e;
+      e.sample = *r.sample;
+      const std::string name = recording_->template_name;
+      recording_.reset();
+      add_example(name, std::move(e));
+      host().info(fmt::format("recorded an example of \"{}\"", name));
+    }
+    emit(r);
+  }
+  return MAR_OK;
+}
+
+void recognizer_stage::stop() {
+  for (const gesture_report& r : live_->flush()) emit(r);
+}
+
+MARIONETTE_DEFINE_PLUGIN(recognizer_plugin_entry, "marionette-recognizer", "1.0.0", recognizer_stage)
+
+}  // namespace marionette::recognizer

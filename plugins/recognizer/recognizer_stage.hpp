@@ -1,0 +1,66 @@
+// The recognizer.dtw stage: motion samples in, gesture events out, templates over REST and on
+// disk. Runs on the pipeline thread only (messages and REST handlers), so it takes no locks.
+#pragma once
+
+#include <marionette/sdk.hpp>
+
+#include <filesystem>
+#include <optional>
+
+#include "live_recognizer.hpp"
+#include "settings.hpp"
+#include "template_store.hpp"
+
+namespace marionette::recognizer {
+
+class recognizer_stage final : public sdk::stage {
+ public:
+  static constexpr sdk::stage_info info{
+      "recognizer.dtw",
+      MAR_KIND_RECOGNIZER,
+      "1.0.0",
+      "segments hand motion and recognizes gestures by multidimensional DTW with a null class",
+      recognizer_params_schema,
+      MAR_MASK(MAR_MSG_MOTION),
+      MAR_MASK(MAR_MSG_GESTURE)};
+
+  recognizer_stage(sdk::host_ref host, const nlohmann::json& params);
+
+  mar_status process(const mar_message& m) override;
+  void stop() override;
+  const void* extension(std::string_view id) const override;
+
+  // For tests and the state extension.
+  const std::vector<gesture_class>& classes() const { return classes_; }
+  std::size_t feature_dims() const { return dims_; }
+
+ private:
+  void emit(const gesture_report& r);
+  void save();
+  void changed();
+  gesture_example example_from_body(const nlohmann::json& body, const std::string& path,
+                                    std::size_t index) const;
+  gesture_class& find_class(const std::string& name);
+  void add_example(const std::string& name, gesture_example e);
+  void add_routes();
+  static size_t describe_state(const mar_stage* stage, char* buffer, size_t size);
+
+  recognizer_settings settings_;
+  std::size_t dims_ = 0;
+  std::filesystem::path store_path_;
+  std::vector<gesture_class> classes_;
+  std::unique_ptr<live_recognizer> live_;
+  // Live capture of an example.
+  struct recording {
+    std::string template_name;
+    bool manual = false;  // REST-delimited: frames from start to stop; else the next gesture
+    std::vector<motion_frame> frames;
+  };
+  std::optional<recording> recording_;
+  std::size_t next_example_ = 1;
+  mar_state_extension state_ext_{};
+};
+
+const mar_plugin_entry* recognizer_plugin_entry();
+
+}  // namespace marionette::recognizer

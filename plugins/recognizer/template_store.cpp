@@ -1,0 +1,226 @@
+#include "template_store.hpp"
+
+#include <marionette/atomic_file.hpp>
+
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+namespace marionette::recognizer {
+
+namespace {
+
+[[noreturn]] void bad(const std::string& path, const std::string& why) {
+  throw std::invalid_argument(path + ": " + why);
+}
+
+nlohmann::json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+
+double number_field(const nlohmann::json& j, const char* key, const std::string& path, double fallback) {
+  if (!j.contains(key) || j.at(key).is_null()) return fallback;
+  if (!j.at(key).is_number()) bad(path + "." + key, "must be a number");
+  return j.at(key).get<double>();
+}
+
+std::vector<double> vector_field(const nlohmann::json& j, const char* key, const std::string& path,
+                                 std::size_t size) {
+  std::vector<double> out;
+  if (!j.contains(key)) return out;
+  const auto& v = j.at(key);
+  if (!v.is_array() || v.size() != size)
+    bad(path + "." + key, "must be an array of " + std::to_string(size) + " numbers");
+  for (const auto& x : v) {
+    if (!x.is_number()) bad(path + "." + key, "must hold numbers only");
+    out.push_back(x.get<double>());
+  }
+  return out;
+}
+
+}  // namespace
+
+bool valid_class_name(const std::string& name) {
+  static const std::regex pattern("^[A-Za-z0-9._-]{1,64}$");
+  return std::regex_match(name, pattern);
+}
+
+nlohmann::json example_to_json(const gesture_example& e) {
+  const auto& s = e.sample;
+  nlohmann::json rows = nlohmann::json::array();
+  for (std::size_t i = 0; i < s.features.length(); ++i) {
+    const auto r = s.features.row(i);
+    rows.push_back(std::vector<double>(r.begin(), r.end()));
+  }
+  nlohmann::json orientation = nullptr;
+  if (known(s.orientation)) orientation = {s.orientation[0], s.orientation[1], s.orientation[2]};
+  return {{"id", e.id},
+          {"duration", s.duration},
+          {"amplitude", number_or_null(s.amplitude)},
+          {"orientation", orientation},
+          {"sub_segments", s.sub_segments},
+          {"t", s.features.t},
+          {"features", rows},
+          {"offset", s.offset},
+          {"scale", s.scale}};
+}
+
+gesture_example example_from_json(const nlohmann::json& j, const std::string& path, std::size_t dims) {
+  if (!j.is_object()) bad(path, "must be an object");
+  gesture_example e;
+  if (j.contains("id")) {
+    if (!j.at("id").is_string() || j.at("id").get<std::string>().empty())
+      bad(path + ".id", "must be a non-empty string");
+    e.id = j.at("id").get<std::string>();
+  }
+  if (!j.contains("features")) bad(path + ".features", "is required");
+  const auto& rows = j.at("features");
+  if (!rows.is_array() || rows.size() < 2) bad(path + ".features", "must be an array of at least 2 rows");
+  gesture_sample& s = e.sample;
+  s.features = series(dims);
+  std::vector<double> row(dims);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    const std::string rp = path + ".features[" + std::to_string(i) + "]";
+    if (!r.is_array() || r.size() != dims)
+      bad(rp, "must be an array of " + std::to_string(dims) + " numbers");
+    for (std::size_t d = 0; d < dims; ++d) {
+      if (!r[d].is_number()) bad(rp, "must hold numbers only");
+      row[d] = r[d].get<double>();
+      if (!std::isfinite(row[d])) bad(rp, "must hold finite numbers");
+    }
+    s.features.values.insert(s.features.values.end(), row.begin(), row.end());
+  }
+  if (j.contains("t")) {
+    s.features.t = vector_field(j, "t", path, rows.size());
+    for (std::size_t i = 1; i < s.features.t.size(); ++i)
+      if (s.features.t[i] < s.features.t[i - 1]) bad(path + ".t", "must not decrease");
+  } else {
+    const double duration = number_field(j, "duration", path, 0.0);
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      s.features.t.push_back(duration * static_cast<double>(i) / static_cast<double>(rows.size() - 1));
+  }
+  s.duration = s.features.duration();
+  s.amplitude = number_field(j, "amplitude", path, not_a_number);
+  if (j.contains("orientation") && !j.at("orientation").is_null()) {
+    const auto o = vector_field(j, "orientation", path, 3);
+    s.orientation = {o[0], o[1], o[2]};
+  }
+  if (j.contains("sub_segments")) {
+    if (!j.at("sub_segments").is_number_unsigned()) bad(path + ".sub_segments", "must be a positive integer");
+    s.sub_segments = j.at("sub_segments").get<unsigned>();
+  }
+  s.offset = vector_field(j, "offset", path, dims);
+  s.scale = vector_field(j, "scale", path, dims);
+  if (s.offset.empty()) s.offset.assign(dims, 0.0);
+  if (s.scale.empty()) s.scale.assign(dims, 1.0);
+  return e;
+}
+
+nlohmann::json class_to_json(const gesture_class& c, bool full) {
+  nlohmann::json templates = nlohmann::json::array();
+  for (std::size_t t : c.templates) templates.push_back(c.examples[t].id);
+  nlohmann::json j{{"name", c.name},
+                   {"threshold", number_or_null(c.threshold)},
+                   {"threshold_rule", c.threshold_fixed ? "fixed" : c.threshold_rule},
+                   {"templates", templates},
+                   {"example_count", c.examples.size()},
+                   {"training_distances", c.training_distances}};
+  if (full) {
+    nlohmann::json examples = nlohmann::json::array();
+    for (const auto& e : c.examples) examples.push_back(example_to_json(e));
+    j["examples"] = examples;
+  } else {
+    nlohmann::json ids = nlohmann::json::array();
+    for (const auto& e : c.examples) ids.push_back(e.id);
+    j["examples"] = ids;
+  }
+  return j;
+}
+
+gesture_class class_from_json(const nlohmann::json& j, std::size_t dims) {
+  if (!j.is_object()) bad("template", "must be an object");
+  gesture_class c;
+  if (!j.contains("name") || !j.at("name").is_string()) bad("name", "is required (a string)");
+  c.name = j.at("name").get<std::string>();
+  if (!valid_class_name(c.name)) bad("name", "must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
+  if (!j.contains("examples") || !j.at("examples").is_array() || j.at("examples").empty())
+    bad("examples", "must be a non-empty array");
+  const auto& ex = j.at("examples");
+  for (std::size_t i = 0; i < ex.size(); ++i) {
+    gesture_example e = example_from_json(ex[i], "examples[" + std::to_string(i) + "]", dims);
+    if (e.id.empty()) e.id = "e" + std::to_string(i + 1);
+    for (const auto& other : c.examples)
+      if (other.id == e.id) bad("examples[" + std::to_string(i) + "].id", "duplicate id \"" + e.id + "\"");
+    c.examples.push_back(std::move(e));
+  }
+  if (j.contains("threshold") && !j.at("threshold").is_null()) {
+    if (!j.at("threshold").is_number() || j.at("threshold").get<double>() < 0)
+      bad("threshold", "must be a number >= 0");
+    c.threshold = j.at("threshold").get<double>();
+    c.threshold_fixed = !j.contains("threshold_rule") || j.at("threshold_rule") == "fixed";
+    if (j.contains("threshold_rule") && j.at("threshold_rule").is_string())
+      c.threshold_rule = j.at("threshold_rule").get<std::string>();
+  }
+  if (j.contains("templates") && j.at("templates").is_array()) {
+    for (const auto& id : j.at("templates")) {
+      bool found = false;
+      for (std::size_t k = 0; k < c.examples.size() && id.is_string(); ++k)
+        if (c.examples[k].id == id.get<std::string>()) {
+          c.templates.push_back(k);
+          found = true;
+        }
+      if (!found) bad("templates", "names an unknown example " + id.dump());
+    }
+  }
+  return c;
+}
+
+nlohmann::json store_to_json(const std::vector<gesture_class>& classes, std::size_t dims) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& c : classes) list.push_back(class_to_json(c, true));
+  return {{"version", 1}, {"dims", dims}, {"classes", list}};
+}
+
+std::vector<gesture_class> store_from_json(const nlohmann::json& j, std::size_t dims) {
+  if (!j.is_object() || !j.contains("classes") || !j.at("classes").is_array())
+    bad("classes", "must be an array");
+  if (j.contains("dims") && j.at("dims") != dims)
+    bad("dims", "the set has " + j.at("dims").dump() + " feature dimensions, this recognizer " +
+                    std::to_string(dims));
+  std::vector<gesture_class> out;
+  const auto& list = j.at("classes");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    try {
+      gesture_class c = class_from_json(list[i], dims);
+      for (const auto& other : out)
+        if (other.name == c.name) bad("name", "duplicate class \"" + c.name + "\"");
+      out.push_back(std::move(c));
+    } catch (const std::invalid_argument& e) {
+      bad("classes[" + std::to_string(i) + "]", e.what());
+    }
+  }
+  return out;
+}
+
+std::vector<gesture_class> load_store(const std::filesystem::path& file, std::size_t dims) {
+  std::ifstream in(file);
+  if (!in) return {};
+  std::stringstream text;
+  text << in.rdbuf();
+  try {
+    return store_from_json(nlohmann::json::parse(text.str()), dims);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(file.string() + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(file.string() + ": " + e.what());
+  }
+}
+
+void save_store(const std::filesystem::path& file, const std::vector<gesture_class>& classes,
+                std::size_t dims) {
+  sdk::write_file_atomically(file, store_to_json(classes, dims).dump());
+}
+
+}  // namespace marionette::recognizer

@@ -3,4 +3,7 @@ marionette_add_test(marionette_sensor_tests
     csv_parser_test.cpp
     json_parser_test.cpp
     binary_codec_test.cpp
-  LIBS marionette::sensor_core)
+    network_sources_test.cpp
+    serial_source_test.cpp
+    replay_source_test.cpp
+  LIBS marionette::sensor_core util)

@@ -1,1 +1,30 @@
-# The daemon.
+# The daemon: everything but main() is in a static library so tests can link it.
+add_library(marionette_server STATIC
+  config/json_schema.cpp
+  config/config.cpp
+  registry/registry.cpp
+  pipeline/owned_message.cpp
+  pipeline/pipeline.cpp
+  http/percent_decode.cpp
+  http/types.cpp
+  http/static_files.cpp
+  http/server.cpp
+  ws/encode.cpp
+  ws/hub.cpp
+  ws/session.cpp
+  daemon/metrics.cpp
+  daemon/rest_bridge.cpp
+  daemon/daemon.cpp)
+add_library(marionette::server ALIAS marionette_server)
+target_include_directories(marionette_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(marionette_server PUBLIC
+  MARIONETTE_VERSION="${PROJECT_VERSION}"
+  BOOST_ASIO_NO_DEPRECATED
+  BOOST_BEAST_USE_STD_STRING_VIEW)
+target_link_libraries(marionette_server PUBLIC
+  marionette::api Boost::headers spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+
+add_executable(marionette cli/main.cpp cli/commands.cpp)
+target_link_libraries(marionette PRIVATE marionette::server CLI11::CLI11)
+# Stage modules resolve nothing from the host, but keep its symbols out of their way.
+set_target_properties(marionette PROPERTIES ENABLE_EXPORTS OFF)

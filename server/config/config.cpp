@@ -1,0 +1,174 @@
+#include "config/config.hpp"
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "config/json_schema.hpp"
+
+namespace marionette::config {
+
+using nlohmann::json;
+
+namespace {
+
+const char* const schema_text = R"json({
+  "type": "object",
+  "additionalProperties": false,
+  "properties": {
+    "$schema": {"type": "string"},
+    "server": {
+      "type": "object", "additionalProperties": false, "default": {},
+      "properties": {
+        "bind": {"type": "string", "minLength": 1, "default": "127.0.0.1"},
+        "port": {"type": "integer", "minimum": 0, "maximum": 65535, "default": 8080},
+        "api_token": {"type": ["string", "null"], "minLength": 8, "default": null},
+        "data_dir": {"type": "string", "minLength": 1, "default": "var"},
+        "web_root": {"type": "string", "minLength": 1, "default": "web"},
+        "threads": {"type": "integer", "minimum": 1, "maximum": 64, "default": 2},
+        "max_connections": {"type": "integer", "minimum": 1, "maximum": 100000, "default": 4096},
+        "max_body_bytes": {"type": "integer", "minimum": 1024, "maximum": 1073741824, "default": 1048576},
+        "max_header_bytes": {"type": "integer", "minimum": 1024, "maximum": 1048576, "default": 8192},
+        "read_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 15},
+        "keep_alive_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 60},
+        "max_requests_per_connection": {"type": "integer", "minimum": 1, "default": 1000},
+        "websocket": {
+          "type": "object", "additionalProperties": false, "default": {},
+          "properties": {
+            "read_message_max": {"type": "integer", "minimum": 125, "maximum": 16777216, "default": 65536},
+            "stall_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 5},
+            "queue_limit": {"type": "integer", "minimum": 1, "maximum": 65536, "default": 256},
+            "idle_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 30}
+          }
+        }
+      }
+    },
+    "plugin_dirs": {"type": "array", "items": {"type": "string", "minLength": 1}, "default": ["build/plugins"]},
+    "pipeline": {"type": "array", "items": {"$comment": "stage"}},
+    "pipelines": {
+      "type": "array", "minItems": 1,
+      "items": {
+        "type": "object", "additionalProperties": false, "required": ["name", "stages"],
+        "properties": {
+          "name": {"type": "string", "pattern": "^[A-Za-z0-9_.-]{1,64}$"},
+          "stages": {"type": "array"},
+          "queue_limit": {"type": "integer", "minimum": 1, "default": 4096}
+        }
+      }
+    }
+  }
+})json";
+
+const char* const stage_schema_text = R"json({
+  "type": "object", "additionalProperties": false, "required": ["id", "stage"],
+  "properties": {
+    "id": {"type": "string", "pattern": "^[A-Za-z0-9_.-]{1,64}$"},
+    "stage": {"type": "string", "pattern": "^[a-z0-9_]+(\\.[a-z0-9_]+)+$"},
+    "params": {"type": "object", "default": {}},
+    "required": {"type": "boolean", "default": true}
+  }
+})json";
+
+[[noreturn]] void raise(const std::filesystem::path& file, const std::string& path, const std::string& message) {
+  throw config_error(fmt::format("{}: {}: {}", file.string(), path, message));
+}
+
+std::vector<stage_config> parse_stages(json& stages, const std::string& path, const std::filesystem::path& file) {
+  static const json stage_schema = json::parse(stage_schema_text);
+  std::vector<stage_config> out;
+  std::set<std::string> ids;
+  for (size_t i = 0; i < stages.size(); ++i) {
+    const std::string at = fmt::format("{}[{}]", path, i);
+    if (auto e = validate(stage_schema, stages[i], at)) raise(file, e->path, e->message);
+    stage_config s;
+    s.id = stages[i]["id"].get<std::string>();
+    s.stage = stages[i]["stage"].get<std::string>();
+    s.params = stages[i]["params"];
+    s.required = stages[i]["required"].get<bool>();
+    s.path = at;
+    if (!ids.insert(s.id).second) raise(file, at + ".id", fmt::format("duplicate stage id \"{}\"", s.id));
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+}  // namespace
+
+const json& config_schema() {
+  static const json schema = json::parse(schema_text);
+  return schema;
+}
+
+daemon_config parse(const json& document, const std::filesystem::path& file) {
+  json doc = document;
+  if (auto e = validate(config_schema(), doc)) raise(file, e->path, e->message);
+
+  daemon_config cfg;
+  cfg.file = file;
+  const json& s = doc["server"];
+  cfg.server.bind = s["bind"].get<std::string>();
+  cfg.server.port = s["port"].get<uint16_t>();
+  if (s["api_token"].is_string()) cfg.server.api_token = s["api_token"].get<std::string>();
+  cfg.server.data_dir = s["data_dir"].get<std::string>();
+  cfg.server.web_root = s["web_root"].get<std::string>();
+  cfg.server.threads = s["threads"].get<uint32_t>();
+  cfg.server.max_connections = s["max_connections"].get<uint32_t>();
+  cfg.server.max_body_bytes = s["max_body_bytes"].get<uint64_t>();
+  cfg.server.max_header_bytes = s["max_header_bytes"].get<uint32_t>();
+  cfg.server.read_timeout = s["read_timeout"].get<double>();
+  cfg.server.keep_alive_timeout = s["keep_alive_timeout"].get<double>();
+  cfg.server.max_requests_per_connection = s["max_requests_per_connection"].get<uint32_t>();
+  const json& ws = s["websocket"];
+  cfg.server.websocket.read_message_max = ws["read_message_max"].get<uint32_t>();
+  cfg.server.websocket.stall_timeout = ws["stall_timeout"].get<double>();
+  cfg.server.websocket.queue_limit = ws["queue_limit"].get<uint32_t>();
+  cfg.server.websocket.idle_timeout = ws["idle_timeout"].get<double>();
+
+  for (const auto& dir : doc["plugin_dirs"]) cfg.plugin_dirs.emplace_back(dir.get<std::string>());
+
+  const bool single = doc.contains("pipeline");
+  if (single && doc.contains("pipelines"))
+    raise(file, "pipelines", "give either \"pipeline\" or \"pipelines\", not both");
+  if (single) {
+    pipeline_config p;
+    p.stages = parse_stages(doc["pipeline"], "pipeline", file);
+    cfg.pipelines.push_back(std::move(p));
+  } else if (doc.contains("pipelines")) {
+    std::set<std::string> names;
+    json& list = doc["pipelines"];
+    for (size_t i = 0; i < list.size(); ++i) {
+      pipeline_config p;
+      p.name = list[i]["name"].get<std::string>();
+      p.queue_limit = list[i]["queue_limit"].get<uint32_t>();
+      if (!names.insert(p.name).second)
+        raise(file, fmt::format("pipelines[{}].name", i), fmt::format("duplicate pipeline name \"{}\"", p.name));
+      p.stages = parse_stages(list[i]["stages"], fmt::format("pipelines[{}].stages", i), file);
+      cfg.pipelines.push_back(std::move(p));
+    }
+  } else {
+    cfg.pipelines.emplace_back();  // an empty default pipeline: the server still runs
+  }
+  return cfg;
+}
+
+daemon_config load(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw config_error(fmt::format("{}: cannot open the config file", file.string()));
+  std::stringstream text;
+  text << in.rdbuf();
+  json doc;
+  try {
+    doc = json::parse(text.str());
+  } catch (const json::parse_error& e) {
+    // nlohmann reports a byte offset; turn it into a line number for humans.
+    const std::string s = text.str();
+    const size_t at = std::min<size_t>(e.byte, s.size());
+    const size_t line = 1 + static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(at), '\n'));
+    throw config_error(fmt::format("{}: line {}: invalid JSON: {}", file.string(), line, e.what()));
+  }
+  return parse(doc, file);
+}
+
+}  // namespace marionette::config

@@ -1,0 +1,249 @@
+#include "daemon/daemon.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <chrono>
+#include <cstdio>
+#include <future>
+#include <iostream>
+#include <thread>
+
+#include "config/config.hpp"
+#include "daemon/metrics.hpp"
+#include "daemon/rest_bridge.hpp"
+#include "http/server.hpp"
+#include "pipeline/pipeline.hpp"
+#include "registry/registry.hpp"
+#include "ws/encode.hpp"
+#include "ws/hub.hpp"
+
+namespace marionette::daemon {
+
+namespace asio = boost::asio;
+namespace beast_http = boost::beast::http;
+using nlohmann::json;
+
+namespace {
+
+double monotonic_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Everything one daemon owns, in the order it must be torn down (members destroy bottom-up:
+// network first, then pipelines, then hubs, then the registry that holds the modules' code).
+struct daemon_state {
+  config::daemon_config cfg;
+  registry::registry reg;
+  std::vector<std::unique_ptr<ws::hub>> hubs;
+  std::vector<std::unique_ptr<pipeline::pipeline>> pipelines;
+  std::unique_ptr<asio::io_context> ioc;
+  std::unique_ptr<http::server> server;
+  std::vector<std::thread> threads;
+  double started = monotonic_now();
+
+  pipeline::pipeline* find_pipeline(std::string_view name) {
+    for (auto& p : pipelines)
+      if (p->name() == name) return p.get();
+    return nullptr;
+  }
+  ws::hub* find_hub(std::string_view name) {
+    for (auto& h : hubs)
+      if (h->pipeline() == name) return h.get();
+    return nullptr;
+  }
+};
+
+json configured_stages(const daemon_state& d) {
+  json out = json::array();
+  for (const auto& p : d.pipelines)
+    for (const auto& s : p->stages())
+      out.push_back({{"pipeline", p->name()},
+                     {"id", s->config.id},
+                     {"stage", s->config.stage},
+                     {"status", pipeline::to_string(s->status)},
+                     {"reason", s->reason.empty() ? json(nullptr) : json(s->reason)},
+                     {"module", s->type ? json(s->type->module->origin) : json(nullptr)}});
+  return out;
+}
+
+void add_builtin_routes(daemon_state& d, http::route_table& routes) {
+  const auto exists = [&](const char* method, const char* pattern) {
+    for (const auto& r : routes.routes())
+      if (r.method == method && r.pattern == pattern) return true;
+    return false;
+  };
+  routes.add("GET", "/api/health", false, "", [&d](const http::request_context&, http::responder respond) {
+    json pipelines = json::array();
+    bool all_running = true;
+    for (const auto& p : d.pipelines) {
+      pipelines.push_back({{"name", p->name()}, {"running", p->running()}});
+      all_running = all_running && p->running();
+    }
+    respond(http::json_response(beast_http::status::ok, {{"status", all_running ? "ok" : "degraded"},
+                                                         {"version", MARIONETTE_VERSION},
+                                                         {"uptime_s", monotonic_now() - d.started},
+                                                         {"pipelines", std::move(pipelines)}}));
+  });
+  routes.add("GET", "/api/plugins", false, "", [&d](const http::request_context&, http::responder respond) {
+    json body = d.reg.to_json();
+    body["configured"] = configured_stages(d);
+    respond(http::json_response(beast_http::status::ok, body));
+  });
+  routes.add("GET", "/api/pipeline", false, "", [&d](const http::request_context& ctx, http::responder respond) {
+    const std::string name = ctx.query_param("name").value_or(d.pipelines.front()->name());
+    pipeline::pipeline* p = d.find_pipeline(name);
+    if (!p) return respond(http::error_response(beast_http::status::not_found, "no such pipeline", name));
+    json body = p->describe();
+    if (ws::hub* h = d.find_hub(name)) {
+      const auto s = h->stats();
+      body["clients"] = {{"connected", s.clients},      {"connected_total", s.connected_total},
+                         {"frames_sent", s.frames_sent}, {"poses_replaced", s.poses_replaced},
+                         {"queue_dropped", s.queue_dropped}, {"stalled_closed", s.stalled_closed}};
+    }
+    json names = json::array();
+    for (const auto& q : d.pipelines) names.push_back(q->name());
+    body["pipelines"] = std::move(names);
+    respond(http::json_response(beast_http::status::ok, body));
+  });
+  routes.add("GET", "/metrics", false, "", [&d](const http::request_context&, http::responder respond) {
+    http::response r{beast_http::status::ok, 11};
+    r.set(beast_http::field::content_type, "text/plain; version=0.0.4; charset=utf-8");
+    r.set(beast_http::field::cache_control, "no-store");
+    r.body() = render_metrics(d.reg, d.pipelines, d.hubs, d.server->stats(), monotonic_now() - d.started);
+    r.prepare_payload();
+    respond(std::move(r));
+  });
+  if (!exists("GET", "/api/skeleton")) {
+    routes.add("GET", "/api/skeleton", false, "", [&d](const http::request_context& ctx, http::responder respond) {
+      const std::string name = ctx.query_param("pipeline").value_or(d.pipelines.front()->name());
+      pipeline::pipeline* p = d.find_pipeline(name);
+      if (!p) return respond(http::error_response(beast_http::status::not_found, "no such pipeline", name));
+      const auto [slot, ext] = p->find_extension(MARIONETTE_EXT_SKELETON);
+      const mar_skeleton* sk =
+          ext ? static_cast<const mar_skeleton_extension*>(ext)->skeleton(slot->stage) : nullptr;
+      http::response r{beast_http::status::ok, 11};
+      r.set(beast_http::field::content_type, "application/json");
+      r.body() = ws::encode_skeleton(sk, name, ws::default_topics);
+      r.prepare_payload();
+      respond(std::move(r));
+    });
+  }
+}
+
+// The address to print for people: a wildcard bind is reachable as localhost.
+std::string display_host(const std::string& bind) {
+  if (bind == "0.0.0.0" || bind == "::") return "localhost";
+  if (bind.find(':') != std::string::npos) return "[" + bind + "]";
+  return bind;
+}
+
+}  // namespace
+
+int serve(const serve_options& options) {
+  daemon_state d;
+  try {
+    d.cfg = config::load(options.config);
+  } catch (const config::config_error& e) {
+    spdlog::error("{}", e.what());
+    std::fprintf(stderr, "marionette: %s\n", e.what());
+    return 2;
+  }
+  if (options.port) d.cfg.server.port = *options.port;
+  if (options.bind) d.cfg.server.bind = *options.bind;
+  if (options.data_dir) d.cfg.server.data_dir = *options.data_dir;
+  d.cfg.plugin_dirs.insert(d.cfg.plugin_dirs.begin(), options.plugin_dirs.begin(), options.plugin_dirs.end());
+
+  std::error_code ec;
+  std::filesystem::create_directories(d.cfg.server.data_dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "marionette: %s: server.data_dir: cannot create %s: %s\n", d.cfg.file.c_str(),
+                 d.cfg.server.data_dir.c_str(), ec.message().c_str());
+    return 2;
+  }
+
+  d.reg.scan(d.cfg.plugin_dirs);
+  try {
+    for (auto& pc : d.cfg.pipelines) {
+      auto p = std::make_unique<pipeline::pipeline>(pc, d.cfg.file, d.cfg.server.data_dir);
+      p->build(d.reg);
+      auto h = std::make_unique<ws::hub>(p->name(), d.cfg.server.websocket);
+      if (auto [slot, ext] = p->find_extension(MARIONETTE_EXT_SKELETON); ext)
+        h->set_skeleton(static_cast<const mar_skeleton_extension*>(ext)->skeleton(slot->stage));
+      p->set_observer([hub = h.get()](const mar_message& m, const pipeline::stage_slot&) { hub->on_message(m); });
+      d.pipelines.push_back(std::move(p));
+      d.hubs.push_back(std::move(h));
+    }
+  } catch (const pipeline::startup_error& e) {
+    spdlog::error("{}", e.what());
+    std::fprintf(stderr, "marionette: %s\n", e.what());
+    return 2;
+  }
+
+  http::route_table routes;
+  for (auto& p : d.pipelines) add_stage_routes(*p, routes);
+  add_builtin_routes(d, routes);
+
+  std::map<std::string, ws::hub*> hub_map;
+  for (auto& h : d.hubs) hub_map[h->pipeline()] = h.get();
+  d.ioc = std::make_unique<asio::io_context>(static_cast<int>(d.cfg.server.threads));
+  d.server = std::make_unique<http::server>(*d.ioc, d.cfg.server, std::move(routes), std::move(hub_map));
+  try {
+    d.server->start();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    std::fprintf(stderr, "marionette: %s\n", e.what());
+    return 1;
+  }
+  try {
+    for (auto& p : d.pipelines) p->start();
+  } catch (const pipeline::startup_error& e) {
+    spdlog::error("{}", e.what());
+    std::fprintf(stderr, "marionette: %s\n", e.what());
+    for (auto& p : d.pipelines) p->stop();
+    return 2;
+  }
+
+  std::promise<int> stop_signal;
+  asio::signal_set signals(*d.ioc, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code& e, int sig) {
+    if (!e) stop_signal.set_value(sig);
+  });
+  for (uint32_t i = 0; i < d.cfg.server.threads; ++i)
+    d.threads.emplace_back([&d] {
+      for (;;) {
+        try {
+          d.ioc->run();
+          return;
+        } catch (const std::exception& e) {
+          spdlog::error("network thread: {}", e.what());
+        }
+      }
+    });
+
+  const std::string host = display_host(d.cfg.server.bind);
+  spdlog::info("serving on http://{}:{}/ with {} pipeline(s)", host, d.server->port(), d.pipelines.size());
+  std::printf("marionette: serving http://%s:%u/ (viewer), ws://%s:%u/ws (poses)\n", host.c_str(),
+              d.server->port(), host.c_str(), d.server->port());
+  std::fflush(stdout);
+
+  const int sig = stop_signal.get_future().get();
+  spdlog::info("signal {} received, stopping", sig);
+  const double t0 = monotonic_now();
+  d.server->stop_accepting();
+  for (auto& h : d.hubs) h->close_all();
+  for (auto& p : d.pipelines) p->stop();
+  // Give clients a moment to take their close frames, then stop the network threads.
+  while (d.server->stats().connections > 0 && monotonic_now() - t0 < 0.5)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  d.server->shutdown();
+  d.ioc->stop();
+  for (auto& t : d.threads) t.join();
+  signals.cancel();
+  spdlog::info("stopped in {:.0f} ms", (monotonic_now() - t0) * 1000);
+  return 0;
+}
+
+}  // namespace marionette::daemon

@@ -1,0 +1,140 @@
+#include "daemon/metrics.hpp"
+
+#include <fmt/format.h>
+
+#include <iterator>
+#include <map>
+
+namespace marionette::daemon {
+
+namespace {
+
+std::string escape(std::string_view v) {
+  std::string out;
+  for (char c : v) {
+    if (c == '\\' || c == '"')
+      out += {'\\', c};
+    else if (c == '\n')
+      out += "\\n";
+    else
+      out += c;
+  }
+  return out;
+}
+
+// Collects samples per metric so each family is written once with its HELP and TYPE.
+class exposition {
+ public:
+  void add(const std::string& name, const char* type, const char* help, const std::string& labels, double value) {
+    auto& f = families_[name];
+    f.type = type;
+    f.help = help;
+    f.samples.emplace_back(labels, value);
+  }
+  std::string render() const {
+    fmt::memory_buffer out;
+    for (const auto& [name, f] : families_) {
+      fmt::format_to(std::back_inserter(out), "# HELP {} {}\n# TYPE {} {}\n", name, f.help, name, f.type);
+      for (const auto& [labels, value] : f.samples) {
+        if (labels.empty())
+          fmt::format_to(std::back_inserter(out), "{} {}\n", name, value);
+        else
+          fmt::format_to(std::back_inserter(out), "{}{{{}}} {}\n", name, labels, value);
+      }
+    }
+    return fmt::to_string(out);
+  }
+
+ private:
+  struct family {
+    const char* type;
+    const char* help;
+    std::vector<std::pair<std::string, double>> samples;
+  };
+  std::map<std::string, family> families_;
+};
+
+}  // namespace
+
+std::string render_metrics(const registry::registry& reg,
+                           const std::vector<std::unique_ptr<pipeline::pipeline>>& pipelines,
+                           const std::vector<std::unique_ptr<ws::hub>>& hubs, const http::server_stats& http,
+                           double uptime_s) {
+  exposition e;
+  e.add("marionette_up", "gauge", "1 while the daemon serves.", "", 1);
+  e.add("marionette_uptime_seconds", "gauge", "Seconds since the daemon started.", "", uptime_s);
+
+  std::map<std::string, int> module_statuses;
+  for (const auto& m : reg.modules()) ++module_statuses[std::string(registry::to_string(m->status))];
+  for (const auto& [status, n] : module_statuses)
+    e.add("marionette_plugin_modules", "gauge", "Plugin modules by load status.",
+          fmt::format("status=\"{}\"", status), n);
+
+  for (const auto& p : pipelines) {
+    const std::string pl = escape(p->name());
+    for (const auto& slot : p->stages()) {
+      const auto c = slot->counters.snapshot();
+      const std::string labels = fmt::format("pipeline=\"{}\",stage=\"{}\"", pl, escape(slot->config.id));
+      e.add("marionette_stage_received_total", "counter", "Messages delivered to the stage.", labels,
+            static_cast<double>(c.received));
+      e.add("marionette_stage_emitted_total", "counter", "Messages the stage emitted.", labels,
+            static_cast<double>(c.emitted));
+      e.add("marionette_stage_dropped_total", "counter", "Messages or samples the stage dropped.", labels,
+            static_cast<double>(c.dropped));
+      e.add("marionette_stage_errors_total", "counter", "Errors the stage reported.", labels,
+            static_cast<double>(c.errors));
+      e.add("marionette_stage_up", "gauge", "1 when the stage runs.", labels,
+            slot->status == pipeline::stage_status::ok ? 1 : 0);
+      for (const auto& [key, value] : c.named)
+        e.add("marionette_stage_events_total", "counter", "Named counters of a stage, per reason.",
+              fmt::format("{},name=\"{}\",reason=\"{}\"", labels, escape(key.first), escape(key.second)),
+              static_cast<double>(value));
+      for (const auto& [name, value] : c.gauges)
+        e.add("marionette_stage_gauge", "gauge", "Gauges a stage reports.",
+              fmt::format("{},name=\"{}\"", labels, escape(name)), value);
+    }
+    const std::string labels = fmt::format("pipeline=\"{}\"", pl);
+    e.add("marionette_pipeline_queue_pending", "gauge", "Messages from source threads waiting.", labels,
+          p->queue_pending());
+    e.add("marionette_pipeline_queue_dropped_total", "counter", "Messages dropped on a full pipeline queue.",
+          labels, static_cast<double>(p->queue_dropped()));
+  }
+
+  for (const auto& h : hubs) {
+    const auto s = h->stats();
+    const std::string labels = fmt::format("pipeline=\"{}\"", escape(h->pipeline()));
+    e.add("marionette_ws_clients", "gauge", "Connected WebSocket clients.", labels, static_cast<double>(s.clients));
+    e.add("marionette_ws_connections_total", "counter", "WebSocket clients that connected.", labels,
+          static_cast<double>(s.connected_total));
+    e.add("marionette_ws_frames_sent_total", "counter", "Messages written to WebSocket clients.", labels,
+          static_cast<double>(s.frames_sent));
+    e.add("marionette_ws_poses_replaced_total", "counter",
+          "Poses a slow client skipped because a newer one replaced them.", labels,
+          static_cast<double>(s.poses_replaced));
+    e.add("marionette_ws_queue_dropped_total", "counter", "Messages dropped from a full client queue.", labels,
+          static_cast<double>(s.queue_dropped));
+    e.add("marionette_ws_stalled_closed_total", "counter", "Clients closed because a write stayed blocked.",
+          labels, static_cast<double>(s.stalled_closed));
+    e.add("marionette_ws_messages_encoded_total", "counter", "Stream messages encoded (once for all clients).",
+          labels, static_cast<double>(s.messages_encoded));
+  }
+
+  e.add("marionette_http_connections", "gauge", "Open connections (HTTP and WebSocket).", "",
+        static_cast<double>(http.connections));
+  e.add("marionette_http_accepted_total", "counter", "Connections accepted.", "", static_cast<double>(http.accepted));
+  e.add("marionette_http_refused_total", "counter", "Connections refused over the connection cap.", "",
+        static_cast<double>(http.refused_over_cap));
+  e.add("marionette_http_requests_total", "counter", "HTTP requests read.", "", static_cast<double>(http.requests));
+  const std::pair<const char*, uint64_t> classes[] = {
+      {"2xx", http.responses_2xx}, {"3xx", http.responses_3xx}, {"4xx", http.responses_4xx}, {"5xx", http.responses_5xx}};
+  for (const auto& [cls, n] : classes)
+    e.add("marionette_http_responses_total", "counter", "HTTP responses by status class.",
+          fmt::format("class=\"{}\"", cls), static_cast<double>(n));
+  e.add("marionette_http_timeouts_total", "counter", "Connections closed for a request that came too slowly.", "",
+        static_cast<double>(http.timeouts));
+  e.add("marionette_http_bad_requests_total", "counter", "Requests refused as malformed or over a limit.", "",
+        static_cast<double>(http.bad_requests));
+  return e.render();
+}
+
+}  // namespace marionette::daemon

@@ -1,0 +1,88 @@
+#include "daemon/rest_bridge.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace marionette::daemon {
+
+namespace beast_http = boost::beast::http;
+
+namespace {
+
+struct answer {
+  bool given = false;
+  int status = 500;
+  std::string content_type;
+  std::string body;
+};
+
+void respond_thunk(void* context, int status, const char* content_type, const char* body, size_t size) {
+  auto& a = *static_cast<answer*>(context);
+  if (a.given) return;
+  a.given = true;
+  a.status = status;
+  a.content_type = content_type ? content_type : "application/json";
+  a.body.assign(body ? body : "", body ? size : 0);
+}
+
+bool route_exists(const http::route_table& routes, const std::string& method, const std::string& pattern) {
+  for (const auto& r : routes.routes())
+    if (r.method == method && r.pattern == pattern) return true;
+  return false;
+}
+
+}  // namespace
+
+void add_stage_routes(pipeline::pipeline& p, http::route_table& routes) {
+  for (const auto& owned : p.stages()) {
+    pipeline::stage_slot* slot = owned.get();
+    if (!slot->stage || !slot->stage->get_extension) continue;
+    const auto* ext =
+        static_cast<const mar_rest_extension*>(slot->stage->get_extension(slot->stage, MARIONETTE_EXT_REST));
+    if (!ext || !ext->handle) continue;
+    for (uint32_t i = 0; i < ext->route_count; ++i) {
+      const mar_rest_route& route = ext->routes[i];
+      if (!route.method || !route.pattern) continue;
+      if (route_exists(routes, route.method, route.pattern)) {
+        spdlog::warn("[{}/{}] {} {} is already served by another stage; ignored", p.name(), slot->config.id,
+                     route.method, route.pattern);
+        continue;
+      }
+      pipeline::pipeline* pl = &p;
+      routes.add(route.method, route.pattern, route.mutating != 0, "",
+                 [pl, slot, ext, i](const http::request_context& ctx, http::responder respond) {
+                   const bool queued = pl->post([slot, ext, i, ctx, respond] {
+                     const http::request& req = *ctx.req;
+                     std::vector<const char*> names, values;
+                     for (const auto& [k, v] : ctx.params) {
+                       names.push_back(k.c_str());
+                       values.push_back(v.c_str());
+                     }
+                     const std::string method(req.method_string()), target(req.target());
+                     const std::string content_type(req[beast_http::field::content_type]);
+                     mar_http_request r{method.c_str(),  target.c_str(), req.body().data(), req.body().size(),
+                                        content_type.c_str(), static_cast<uint32_t>(names.size()),
+                                        names.data(), values.data()};
+                     answer a;
+                     mar_http_responder responder{&a, &respond_thunk};
+                     if (slot->stage) ext->handle(slot->stage, i, &r, &responder);
+                     if (!a.given) {
+                       respond(http::error_response(beast_http::status::internal_server_error,
+                                                    "the stage gave no answer", slot->config.id));
+                       return;
+                     }
+                     http::response res{static_cast<beast_http::status>(a.status), 11};
+                     res.set(beast_http::field::content_type, a.content_type);
+                     res.set(beast_http::field::cache_control, "no-store");
+                     res.body() = std::move(a.body);
+                     res.prepare_payload();
+                     respond(std::move(res));
+                   });
+                   if (!queued)
+                     respond(http::error_response(beast_http::status::service_unavailable, "pipeline not running",
+                                                  pl->name()));
+                 });
+    }
+  }
+}
+
+}  // namespace marionette::daemon

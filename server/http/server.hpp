@@ -1,0 +1,68 @@
+// The HTTP server (Boost.Beast): accepts connections up to a cap, reads each request with the
+// configured limits and timeouts, answers REST routes through the route table, files from the
+// web root, and upgrades /ws to a WebSocket session of the chosen pipeline's hub.
+// Thread-safety: construct and start on the main thread; runs on the io_context's threads.
+#pragma once
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <atomic>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "config/config.hpp"
+#include "http/static_files.hpp"
+#include "http/types.hpp"
+
+namespace marionette::ws {
+class hub;
+}
+
+namespace marionette::http {
+
+struct server_stats {
+  uint64_t connections = 0;        // open now (HTTP and WebSocket)
+  uint64_t accepted = 0;           // since start
+  uint64_t refused_over_cap = 0;   // refused because of max_connections
+  uint64_t requests = 0;
+  uint64_t responses_2xx = 0, responses_3xx = 0, responses_4xx = 0, responses_5xx = 0;
+  uint64_t timeouts = 0;           // connections closed for a request read that took too long
+  uint64_t bad_requests = 0;       // unparseable or over a limit
+};
+
+class server {
+ public:
+  server(boost::asio::io_context& ioc, config::server_settings settings, route_table routes,
+         std::map<std::string, ws::hub*> hubs);
+  ~server();
+
+  // Binds and listens; throws std::runtime_error saying what could not be bound.
+  void start();
+  // Stops accepting new connections (existing ones finish on their own).
+  void stop_accepting();
+  // Final stop: answers that are still on their way are discarded from now on.
+  void shutdown();
+  uint16_t port() const { return port_; }
+
+  server_stats stats() const;
+  const route_table& routes() const { return routes_; }
+
+  // Used by connections.
+  struct shared;
+  std::shared_ptr<shared> state() { return state_; }
+
+ private:
+  void do_accept();
+  void schedule_sweep();
+
+  boost::asio::io_context& ioc_;
+  std::shared_ptr<shared> state_;
+  route_table routes_;
+  boost::asio::ip::tcp::acceptor acceptor_;
+  boost::asio::steady_timer sweep_timer_;
+  uint16_t port_ = 0;
+};
+
+}  // namespace marionette::http

@@ -1,0 +1,367 @@
+#include "pipeline/pipeline.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/post.hpp>
+#include <chrono>
+#include <future>
+
+#include "config/json_schema.hpp"
+#include "pipeline/owned_message.hpp"
+
+namespace marionette::pipeline {
+
+using nlohmann::json;
+namespace asio = boost::asio;
+
+std::string_view to_string(stage_status s) {
+  switch (s) {
+    case stage_status::ok: return "ok";
+    case stage_status::not_found: return "not_found";
+    case stage_status::bad_params: return "bad_params";
+    case stage_status::create_failed: return "create_failed";
+    case stage_status::start_failed: return "start_failed";
+    case stage_status::stopped: return "stopped";
+  }
+  return "unknown";
+}
+
+namespace {
+
+double monotonic_now() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
+stage_slot& slot_of(const mar_host* host) { return *static_cast<stage_slot*>(host->host_data); }
+
+spdlog::level::level_enum to_spdlog(mar_log_level level) {
+  switch (level) {
+    case MAR_LOG_TRACE: return spdlog::level::trace;
+    case MAR_LOG_DEBUG: return spdlog::level::debug;
+    case MAR_LOG_INFO: return spdlog::level::info;
+    case MAR_LOG_WARN: return spdlog::level::warn;
+    case MAR_LOG_ERROR: return spdlog::level::err;
+  }
+  return spdlog::level::info;
+}
+
+void host_log(const mar_host* host, mar_log_level level, const char* message) {
+  spdlog::log(to_spdlog(level), "[{}/{}] {}", host->pipeline_name, host->stage_id, message ? message : "");
+}
+mar_status host_emit(const mar_host* host, const mar_message* message) {
+  stage_slot& slot = slot_of(host);
+  if (!message || !message->as.any) {
+    slot.counters.errors.fetch_add(1, std::memory_order_relaxed);
+    return MAR_ERROR;
+  }
+  return slot.owner->emit_from(slot, *message);
+}
+double host_now(const mar_host*) { return monotonic_now(); }
+void host_count(const mar_host* host, const char* name, const char* reason, uint64_t delta) {
+  if (!name) return;
+  slot_of(host).counters.count(name, reason ? reason : "", delta);
+}
+void host_gauge(const mar_host* host, const char* name, double value) {
+  if (!name) return;
+  slot_of(host).counters.gauge(name, value);
+}
+const void* host_peer_extension(const mar_host* host, const char* id, mar_stage** peer);
+
+bool message_type_known(mar_message_type t) { return t >= MAR_MSG_IMU && t <= MAR_MSG_POSE; }
+
+}  // namespace
+
+pipeline::pipeline(config::pipeline_config config, std::filesystem::path config_file, std::filesystem::path data_dir)
+    : config_(std::move(config)), config_file_(std::move(config_file)), data_dir_(std::move(data_dir)) {}
+
+pipeline::~pipeline() { stop(); }
+
+void pipeline::fail(const stage_slot& slot, const std::string& what) const {
+  throw startup_error(fmt::format("{}: {} (stage \"{}\", {}): {}", config_file_.string(), slot.config.path,
+                                  slot.config.id, slot.config.stage, what));
+}
+
+void pipeline::build(const registry::registry& reg) {
+  for (size_t i = 0; i < config_.stages.size(); ++i) {
+    auto slot = std::make_unique<stage_slot>();
+    slot->config = config_.stages[i];
+    slot->owner = this;
+    slot->index = i;
+    slots_.push_back(std::move(slot));
+  }
+  for (auto& owned : slots_) {
+    stage_slot& slot = *owned;
+    const auto set_failed = [&](stage_status status, std::string reason) {
+      slot.status = status;
+      slot.reason = std::move(reason);
+      if (slot.config.required) fail(slot, fmt::format("{}: {}", to_string(status), slot.reason));
+      spdlog::warn("[{}/{}] optional stage left out: {}: {}", name(), slot.config.id, to_string(status), slot.reason);
+    };
+
+    slot.type = reg.find(slot.config.stage);
+    if (!slot.type) {
+      std::string why = "no loaded plugin provides this stage";
+      for (const auto& t : reg.stage_types())
+        if (t->id == slot.config.stage)
+          why = fmt::format("{} offers it but it was refused: {}", t->module->origin, t->reason);
+      for (const auto& m : reg.modules())
+        if (m->status != registry::module_status::ok)
+          why += fmt::format("; {} is {}: {}", m->origin, registry::to_string(m->status), m->reason);
+      set_failed(stage_status::not_found, why);
+      continue;
+    }
+    slot.params = slot.config.params;
+    if (auto e = config::validate(slot.type->schema, slot.params, slot.config.path + ".params")) {
+      set_failed(stage_status::bad_params, fmt::format("{}: {}", e->path, e->message));
+      continue;
+    }
+    slot.data_dir = (data_dir_ / config_.name / slot.config.id).string();
+    std::error_code ec;
+    std::filesystem::create_directories(slot.data_dir, ec);
+    if (ec) {
+      set_failed(stage_status::create_failed, fmt::format("cannot create data dir {}: {}", slot.data_dir, ec.message()));
+      continue;
+    }
+
+    slot.host.struct_size = sizeof(mar_host);
+    slot.host.host_data = &slot;
+    slot.host.log = &host_log;
+    slot.host.emit = &host_emit;
+    slot.host.now = &host_now;
+    slot.host.count = &host_count;
+    slot.host.gauge = &host_gauge;
+    slot.host.peer_extension = &host_peer_extension;
+    slot.host.data_dir = slot.data_dir.c_str();
+    slot.host.stage_id = slot.config.id.c_str();
+    slot.host.pipeline_name = config_.name.c_str();
+
+    mar_error error{};
+    const std::string params_text = slot.params.dump();
+    const mar_stage_factory* factory = slot.type->module->factory;
+    slot.stage = factory->create(factory, slot.type->index, &slot.host, params_text.c_str(), &error);
+    if (!slot.stage) {
+      error.message[sizeof error.message - 1] = 0;
+      const bool params = error.code == MAR_BAD_PARAMS;
+      set_failed(params ? stage_status::bad_params : stage_status::create_failed,
+                 error.message[0] ? error.message : "create() returned nothing");
+      continue;
+    }
+    chain_.push_back(&slot);
+    spdlog::info("[{}/{}] {} {} ready", name(), slot.config.id, slot.type->id, slot.type->version);
+  }
+}
+
+void pipeline::start() {
+  for (size_t i = 0; i < chain_.size(); ++i) {
+    stage_slot& slot = *chain_[i];
+    if (!slot.stage->start) continue;
+    mar_error error{};
+    if (slot.stage->start(slot.stage, &error) == MAR_OK) continue;
+    error.message[sizeof error.message - 1] = 0;
+    slot.status = stage_status::start_failed;
+    slot.reason = error.message[0] ? error.message : "start() failed";
+    if (slot.config.required) {
+      for (size_t j = 0; j < i; ++j)
+        if (chain_[j]->stage->stop) chain_[j]->stage->stop(chain_[j]->stage);
+      fail(slot, fmt::format("start_failed: {}", slot.reason));
+    }
+    spdlog::warn("[{}/{}] optional stage left out: start failed: {}", name(), slot.config.id, slot.reason);
+    if (slot.stage->destroy) slot.stage->destroy(slot.stage);
+    slot.stage = nullptr;
+    chain_.erase(chain_.begin() + static_cast<long>(i--));
+  }
+  work_ = std::make_unique<asio::executor_work_guard<asio::io_context::executor_type>>(io_.get_executor());
+  running_ = true;
+  for (stage_slot* slot : chain_)
+    if (slot->stage->tick && slot->stage->tick_interval > 0) schedule_tick(*slot);
+  schedule_rates();
+  thread_ = std::thread([this] {
+    try {
+      io_.run();
+    } catch (const std::exception& e) {
+      spdlog::critical("[{}] pipeline thread stopped by an exception: {}", name(), e.what());
+    }
+  });
+}
+
+void pipeline::schedule_tick(stage_slot& slot) {
+  if (!slot.tick_timer) slot.tick_timer = std::make_unique<asio::steady_timer>(io_);
+  slot.tick_timer->expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(slot.stage->tick_interval)));
+  slot.tick_timer->async_wait([this, &slot](const boost::system::error_code& ec) {
+    if (ec || !running_) return;
+    slot.stage->tick(slot.stage, monotonic_now());
+    schedule_tick(slot);
+  });
+}
+
+void pipeline::schedule_rates() {
+  rates_timer_.expires_after(std::chrono::seconds(1));
+  rates_timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (ec || !running_) return;
+    const double now = monotonic_now();
+    for (auto& slot : slots_) slot->counters.update_rates(now);
+    schedule_rates();
+  });
+}
+
+void pipeline::stop() {
+  if (stopped_) return;
+  stopped_ = true;
+  const bool was_running = running_.load();
+  // Sources first: once their threads are joined nothing new is queued.
+  for (stage_slot* slot : chain_)
+    if (slot->type->kind == MAR_KIND_SENSOR && slot->stage->stop) {
+      slot->stage->stop(slot->stage);
+      slot->status = stage_status::stopped;
+    }
+  if (was_running) {
+    // Drain what the sources queued, then let the executor finish.
+    std::promise<void> drained;
+    asio::post(io_, [&] {
+      rates_timer_.cancel();
+      for (auto& slot : slots_)
+        if (slot->tick_timer) slot->tick_timer->cancel();
+      drained.set_value();
+    });
+    drained.get_future().wait();
+    running_ = false;
+    work_.reset();
+    if (thread_.joinable()) thread_.join();
+  }
+  for (stage_slot* slot : chain_)
+    if (slot->status != stage_status::stopped && slot->stage->stop) {
+      slot->stage->stop(slot->stage);
+      slot->status = stage_status::stopped;
+    }
+  for (auto it = chain_.rbegin(); it != chain_.rend(); ++it) {
+    stage_slot* slot = *it;
+    slot->tick_timer.reset();
+    if (slot->stage->destroy) slot->stage->destroy(slot->stage);
+    slot->stage = nullptr;
+  }
+  chain_.clear();
+  spdlog::info("[{}] pipeline stopped", name());
+}
+
+bool pipeline::post(std::function<void()> fn) {
+  if (!running_) return false;
+  asio::post(io_, std::move(fn));
+  return true;
+}
+
+mar_status pipeline::emit_from(stage_slot& source, const mar_message& message) {
+  if (!message_type_known(message.type) || !(source.type->emits & MAR_MASK(message.type))) {
+    source.counters.count("errors", "undeclared_message_type", 1);
+    return MAR_ERROR;
+  }
+  source.counters.emitted.fetch_add(1, std::memory_order_relaxed);
+  if (io_.get_executor().running_in_this_thread()) {
+    deliver(source.index, message);
+    return MAR_OK;
+  }
+  // From a source's own thread: copy and queue, bounded.
+  if (pending_.fetch_add(1) >= config_.queue_limit) {
+    pending_.fetch_sub(1);
+    queue_dropped_.fetch_add(1);
+    source.counters.count("dropped", "queue_full", 1);
+    return MAR_DROPPED;
+  }
+  asio::post(io_, [this, index = source.index, copy = owned_message(message)]() mutable {
+    pending_.fetch_sub(1);
+    deliver(index, copy.view());
+  });
+  return MAR_OK;
+}
+
+void pipeline::deliver(size_t from, const mar_message& message) {
+  stage_slot& source = *slots_[from];
+  if (observer_) observer_(message, source);
+  const uint32_t mask = MAR_MASK(message.type);
+  bool downstream = false;
+  for (stage_slot* slot : chain_) {
+    if (slot == &source) {
+      downstream = true;
+      continue;
+    }
+    if (!downstream || !(slot->type->accepts & mask) || !slot->stage->process) continue;
+    slot->counters.received.fetch_add(1, std::memory_order_relaxed);
+    mar_error error{};
+    const mar_status status = slot->stage->process(slot->stage, &message, &error);
+    if (status == MAR_OK) continue;
+    if (status == MAR_DROPPED) {
+      slot->counters.dropped.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    error.message[sizeof error.message - 1] = 0;
+    const uint64_t n = slot->counters.errors.fetch_add(1, std::memory_order_relaxed) + 1;
+    slot->counters.set_last_error(error.message);
+    // The first error, then one line per thousand, so a broken stream cannot flood the log.
+    if (n == 1 || n % 1000 == 0)
+      spdlog::warn("[{}/{}] process failed ({} so far): {}", name(), slot->config.id, n, error.message);
+  }
+}
+
+std::pair<stage_slot*, const void*> pipeline::find_extension(const char* id) const {
+  for (stage_slot* slot : chain_)
+    if (slot->stage && slot->stage->get_extension)
+      if (const void* ext = slot->stage->get_extension(slot->stage, id)) return {slot, ext};
+  return {nullptr, nullptr};
+}
+
+namespace {
+const void* host_peer_extension(const mar_host* host, const char* id, mar_stage** peer) {
+  stage_slot& self = slot_of(host);
+  const auto& slots = self.owner->stages();
+  // Nearest upstream first, then downstream.
+  std::vector<stage_slot*> order;
+  for (size_t i = self.index; i-- > 0;) order.push_back(slots[i].get());
+  for (size_t i = self.index + 1; i < slots.size(); ++i) order.push_back(slots[i].get());
+  for (stage_slot* s : order) {
+    if (!s->stage || !s->stage->get_extension) continue;
+    if (const void* ext = s->stage->get_extension(s->stage, id)) {
+      if (peer) *peer = s->stage;
+      return ext;
+    }
+  }
+  return nullptr;
+}
+}  // namespace
+
+json pipeline::describe() const {
+  json stages = json::array();
+  for (const auto& slot : slots_) {
+    const counters_snapshot c = slot->counters.snapshot();
+    json named = json::object();
+    for (const auto& [key, value] : c.named) {
+      if (key.second.empty())
+        named[key.first]["total"] = value;
+      else
+        named[key.first][key.second] = value;
+    }
+    stages.push_back({
+        {"id", slot->config.id},
+        {"stage", slot->config.stage},
+        {"kind", slot->type ? json(registry::to_string(slot->type->kind)) : json(nullptr)},
+        {"version", slot->type ? json(slot->type->version) : json(nullptr)},
+        {"status", to_string(slot->status)},
+        {"reason", slot->reason.empty() ? json(nullptr) : json(slot->reason)},
+        {"required", slot->config.required},
+        {"params", slot->params.is_null() ? slot->config.params : slot->params},
+        {"counters",
+         {{"received", c.received}, {"emitted", c.emitted}, {"dropped", c.dropped}, {"errors", c.errors}}},
+        {"rates", {{"received_per_s", c.received_rate}, {"emitted_per_s", c.emitted_rate}}},
+        {"details", named},
+        {"gauges", c.gauges},
+        {"last_error", c.last_error.empty() ? json(nullptr) : json(c.last_error)},
+    });
+  }
+  return {{"name", config_.name},
+          {"running", running_.load()},
+          {"stages", std::move(stages)},
+          {"queue", {{"pending", pending_.load()}, {"limit", config_.queue_limit}, {"dropped", queue_dropped_.load()}}}};
+}
+
+}  // namespace marionette::pipeline

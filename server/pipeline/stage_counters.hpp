@@ -1,0 +1,76 @@
+// Counters and gauges of one stage: the fixed ones as atomics (bumped on the pipeline thread
+// for every message) and named ones, per reason, behind a mutex (bumped by stages through the
+// host table from any thread). Thread-safe.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+
+namespace marionette::pipeline {
+
+struct counters_snapshot {
+  uint64_t received = 0, emitted = 0, dropped = 0, errors = 0;
+  double received_rate = 0, emitted_rate = 0;  // per second, over the last rate window
+  std::map<std::pair<std::string, std::string>, uint64_t> named;  // (name, reason) -> count
+  std::map<std::string, double> gauges;
+  std::string last_error;
+};
+
+class stage_counters {
+ public:
+  std::atomic<uint64_t> received{0}, emitted{0}, dropped{0}, errors{0};
+
+  void count(const std::string& name, const std::string& reason, uint64_t delta) {
+    if (name == "dropped") dropped.fetch_add(delta, std::memory_order_relaxed);
+    if (name == "errors") errors.fetch_add(delta, std::memory_order_relaxed);
+    std::lock_guard lock(mutex_);
+    named_[{name, reason}] += delta;
+  }
+  void gauge(const std::string& name, double value) {
+    std::lock_guard lock(mutex_);
+    gauges_[name] = value;
+  }
+  void set_last_error(std::string message) {
+    std::lock_guard lock(mutex_);
+    last_error_ = std::move(message);
+  }
+  // Called about once a second to refresh the rates.
+  void update_rates(double now) {
+    const uint64_t r = received.load(std::memory_order_relaxed), e = emitted.load(std::memory_order_relaxed);
+    std::lock_guard lock(mutex_);
+    if (last_time_ > 0 && now > last_time_) {
+      received_rate_ = static_cast<double>(r - last_received_) / (now - last_time_);
+      emitted_rate_ = static_cast<double>(e - last_emitted_) / (now - last_time_);
+    }
+    last_time_ = now;
+    last_received_ = r;
+    last_emitted_ = e;
+  }
+  counters_snapshot snapshot() const {
+    counters_snapshot s;
+    s.received = received.load(std::memory_order_relaxed);
+    s.emitted = emitted.load(std::memory_order_relaxed);
+    s.dropped = dropped.load(std::memory_order_relaxed);
+    s.errors = errors.load(std::memory_order_relaxed);
+    std::lock_guard lock(mutex_);
+    s.received_rate = received_rate_;
+    s.emitted_rate = emitted_rate_;
+    s.named = named_;
+    s.gauges = gauges_;
+    s.last_error = last_error_;
+    return s;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<std::pair<std::string, std::string>, uint64_t> named_;
+  std::map<std::string, double> gauges_;
+  std::string last_error_;
+  double last_time_ = 0, received_rate_ = 0, emitted_rate_ = 0;
+  uint64_t last_received_ = 0, last_emitted_ = 0;
+};
+
+}  // namespace marionette::pipeline

@@ -1,0 +1,41 @@
+// JSON encodings of the stream messages of DESIGN.md section 6 (the wire contract of /ws):
+// skeleton, pose (quaternions x,y,z,w), gesture, motion and imu. Encoders are called on the
+// pipeline thread once per message; the text is then shared by every client.
+#pragma once
+
+#include <marionette/plugin.h>
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace marionette::ws {
+
+// Stream topics a client may subscribe to with ?topics=a,b.
+enum class topic : unsigned { pose = 1, gesture = 2, motion = 4, imu = 8 };
+constexpr unsigned topic_bit(topic t) { return static_cast<unsigned>(t); }
+constexpr unsigned default_topics = topic_bit(topic::pose) | topic_bit(topic::gesture);
+// Parses "pose,gesture"; returns false (and sets error) for an unknown name.
+bool parse_topics(std::string_view text, unsigned& topics, std::string& error);
+std::string topics_to_string(unsigned topics);
+
+std::string encode_skeleton(const mar_skeleton* skeleton, std::string_view pipeline, unsigned topics);
+
+// Encodes pose frames; caches the per-bone key prefixes of the last skeleton it saw.
+// Not thread-safe: one per pipeline thread.
+class pose_encoder {
+ public:
+  std::string encode(const mar_pose_frame& frame);
+
+ private:
+  const mar_skeleton* skeleton_ = nullptr;
+  std::vector<std::string> keys_;  // "\"hips\":[" etc.
+};
+
+std::string encode_gesture(const mar_gesture_event& event);
+std::string encode_motion(const mar_motion_sample& sample);
+std::string encode_imu(const mar_imu_sample& sample);
+
+std::string_view to_string(mar_gesture_kind kind);
+
+}  // namespace marionette::ws

@@ -1,0 +1,139 @@
+#include "ws/hub.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+#include "ws/session.hpp"
+
+namespace marionette::ws {
+
+hub::hub(std::string pipeline, config::websocket_settings settings)
+    : pipeline_(std::move(pipeline)), settings_(settings) {}
+
+std::shared_ptr<const std::string> hub::skeleton_message(unsigned topics) const {
+  return std::make_shared<const std::string>(encode_skeleton(skeleton_, pipeline_, topics));
+}
+
+void hub::set_skeleton(const mar_skeleton* skeleton) {
+  std::lock_guard lock(mutex_);
+  skeleton_ = skeleton;
+}
+
+void hub::join(const std::shared_ptr<session>& s) {
+  std::shared_ptr<const std::string> hello;
+  {
+    std::lock_guard lock(mutex_);
+    sessions_.push_back(s);
+    hello = skeleton_message(s->topics());
+  }
+  connected_total_.fetch_add(1);
+  s->offer(std::move(hello), false);
+}
+
+void hub::leave(const session* s) {
+  std::lock_guard lock(mutex_);
+  std::erase_if(sessions_, [s](const std::weak_ptr<session>& w) {
+    const auto p = w.lock();
+    return !p || p.get() == s;
+  });
+}
+
+void hub::broadcast(topic t, std::shared_ptr<const std::string> text, bool is_pose) {
+  std::vector<std::shared_ptr<session>> targets;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& w : sessions_)
+      if (auto s = w.lock(); s && (s->topics() & topic_bit(t))) targets.push_back(std::move(s));
+  }
+  for (const auto& s : targets) s->offer(text, is_pose);
+}
+
+void hub::on_message(const mar_message& m) {
+  topic t;
+  switch (m.type) {
+    case MAR_MSG_POSE: t = topic::pose; break;
+    case MAR_MSG_GESTURE: t = topic::gesture; break;
+    case MAR_MSG_MOTION: t = topic::motion; break;
+    case MAR_MSG_IMU: t = topic::imu; break;
+    default: return;
+  }
+  // A stage that switches skeletons announces the new one to everybody first.
+  if (m.type == MAR_MSG_POSE && m.as.pose->skeleton) {
+    std::vector<std::shared_ptr<session>> everyone;
+    {
+      std::lock_guard lock(mutex_);
+      if (m.as.pose->skeleton != skeleton_) {
+        skeleton_ = m.as.pose->skeleton;
+        for (const auto& w : sessions_)
+          if (auto s = w.lock()) everyone.push_back(std::move(s));
+      }
+    }
+    for (const auto& s : everyone) s->offer(skeleton_message(s->topics()), false);
+  }
+  // Encode only when somebody listens to the topic.
+  bool wanted = false;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& w : sessions_)
+      if (auto s = w.lock(); s && (s->topics() & topic_bit(t))) {
+        wanted = true;
+        break;
+      }
+  }
+  if (!wanted) return;
+  std::string text;
+  switch (m.type) {
+    case MAR_MSG_POSE: text = poses_.encode(*m.as.pose); break;
+    case MAR_MSG_GESTURE: text = encode_gesture(*m.as.gesture); break;
+    case MAR_MSG_MOTION: text = encode_motion(*m.as.motion); break;
+    case MAR_MSG_IMU: text = encode_imu(*m.as.imu); break;
+    default: return;
+  }
+  encoded_.fetch_add(1, std::memory_order_relaxed);
+  broadcast(t, std::make_shared<const std::string>(std::move(text)), m.type == MAR_MSG_POSE);
+}
+
+void hub::sweep(double now) {
+  std::vector<std::shared_ptr<session>> stalled;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& w : sessions_)
+      if (auto s = w.lock(); s && s->write_blocked_for(now) > settings_.stall_timeout) stalled.push_back(std::move(s));
+  }
+  for (const auto& s : stalled) {
+    stalled_closed.fetch_add(1);
+    spdlog::warn("[{}] closing a WebSocket client whose write has been blocked for more than {} s", pipeline_,
+                 settings_.stall_timeout);
+    s->abort();
+    leave(s.get());
+  }
+}
+
+void hub::close_all() {
+  std::vector<std::shared_ptr<session>> everyone;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& w : sessions_)
+      if (auto s = w.lock()) everyone.push_back(std::move(s));
+  }
+  for (const auto& s : everyone) s->close_going_away();
+}
+
+hub_stats hub::stats() const {
+  hub_stats s;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& w : sessions_)
+      if (!w.expired()) ++s.clients;
+  }
+  s.connected_total = connected_total_.load();
+  s.frames_sent = frames_sent.load();
+  s.poses_replaced = poses_replaced.load();
+  s.queue_dropped = queue_dropped.load();
+  s.stalled_closed = stalled_closed.load();
+  s.messages_encoded = encoded_.load();
+  return s;
+}
+
+}  // namespace marionette::ws

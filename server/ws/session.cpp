@@ -1,0 +1,178 @@
+#include "ws/session.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/post.hpp>
+#include <chrono>
+#include <nlohmann/json.hpp>
+
+#include "ws/hub.hpp"
+
+namespace marionette::ws {
+
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+
+namespace {
+double monotonic_now() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+session::session(boost::asio::ip::tcp::socket&& socket, hub& owner, unsigned topics, std::shared_ptr<void> token)
+    : ws_(std::move(socket)), hub_(owner), topics_(topics), token_(std::move(token)) {}
+
+session::~session() = default;
+
+void session::run(http::request req) {
+  const auto& s = hub_.settings();
+  // The WebSocket layer keeps its own timers; the TCP stream's would cut a quiet client.
+  beast::get_lowest_layer(ws_).expires_never();
+  websocket::stream_base::timeout timeouts{};
+  timeouts.handshake_timeout = std::chrono::seconds(10);
+  timeouts.idle_timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(s.idle_timeout));
+  timeouts.keep_alive_pings = true;
+  ws_.set_option(timeouts);
+  ws_.set_option(websocket::stream_base::decorator(
+      [](websocket::response_type& res) { res.set(beast::http::field::server, "marionette"); }));
+  ws_.read_message_max(s.read_message_max);
+  ws_.auto_fragment(false);
+  ws_.async_accept(req, beast::bind_front_handler(&session::on_accept, shared_from_this()));
+}
+
+void session::on_accept(beast::error_code ec) {
+  if (ec) return finish(ec.message().c_str());
+  joined_ = true;
+  hub_.join(shared_from_this());
+  do_read();
+}
+
+void session::do_read() {
+  ws_.async_read(read_buffer_, beast::bind_front_handler(&session::on_read, shared_from_this()));
+}
+
+void session::on_read(beast::error_code ec, std::size_t) {
+  if (ec) return finish(ec.message().c_str());
+  const std::string text = beast::buffers_to_string(read_buffer_.data());
+  read_buffer_.consume(read_buffer_.size());
+  handle_control(text);
+  do_read();
+}
+
+void session::handle_control(const std::string& text) {
+  const auto reply = [this](const nlohmann::json& j) {
+    offer(std::make_shared<const std::string>(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)),
+          false);
+  };
+  nlohmann::json msg = nlohmann::json::parse(text, nullptr, false);
+  if (msg.is_discarded() || !msg.is_object() || !msg.contains("type") || !msg["type"].is_string())
+    return reply({{"type", "error"}, {"error", "invalid control message"}, {"detail", "expected {\"type\": ...}"}});
+  const std::string type = msg["type"].get<std::string>();
+  if (type == "ping") return reply({{"type", "pong"}, {"t", msg.value("t", nlohmann::json(nullptr))}});
+  if (type == "subscribe") {
+    std::string joined, error;
+    if (msg.contains("topics") && msg["topics"].is_array()) {
+      for (const auto& t : msg["topics"])
+        if (t.is_string()) joined += (joined.empty() ? "" : ",") + t.get<std::string>();
+    }
+    unsigned topics = 0;
+    if (!parse_topics(joined, topics, error))
+      return reply({{"type", "error"}, {"error", "invalid topics"}, {"detail", error}});
+    topics_ = topics;
+    return reply({{"type", "subscribed"}, {"topics", topics_to_string(topics)}});
+  }
+  reply({{"type", "error"}, {"error", "unknown control message"}, {"detail", type}});
+}
+
+void session::offer(std::shared_ptr<const std::string> text, bool is_pose) {
+  std::lock_guard lock(mutex_);
+  if (closing_) return;
+  if (is_pose) {
+    if (pending_pose_) hub_.poses_replaced.fetch_add(1, std::memory_order_relaxed);
+    pending_pose_ = std::move(text);
+  } else {
+    if (queue_.size() >= hub_.settings().queue_limit) {
+      queue_.pop_front();
+      hub_.queue_dropped.fetch_add(1, std::memory_order_relaxed);
+    }
+    queue_.push_back(std::move(text));
+  }
+  if (!scheduled_) {
+    scheduled_ = true;
+    boost::asio::post(ws_.get_executor(), [self = shared_from_this()] { self->do_write(); });
+  }
+}
+
+void session::do_write() {
+  {
+    std::lock_guard lock(mutex_);
+    if (!queue_.empty()) {
+      writing_ = std::move(queue_.front());
+      queue_.pop_front();
+    } else if (pending_pose_) {
+      writing_ = std::move(pending_pose_);
+      pending_pose_.reset();
+    } else {
+      scheduled_ = false;
+      return;
+    }
+  }
+  write_started_ = monotonic_now();
+  ws_.text(true);
+  ws_.async_write(boost::asio::buffer(*writing_), beast::bind_front_handler(&session::on_write, shared_from_this()));
+}
+
+void session::on_write(beast::error_code ec, std::size_t) {
+  write_started_ = 0;
+  writing_.reset();
+  if (ec) {
+    std::lock_guard lock(mutex_);
+    closing_ = true;
+    return;
+  }
+  hub_.frames_sent.fetch_add(1, std::memory_order_relaxed);
+  do_write();
+}
+
+double session::write_blocked_for(double now) const {
+  const double started = write_started_.load();
+  return started > 0 ? now - started : 0;
+}
+
+void session::abort() {
+  boost::asio::post(ws_.get_executor(), [self = shared_from_this()] {
+    {
+      std::lock_guard lock(self->mutex_);
+      self->closing_ = true;
+    }
+    beast::get_lowest_layer(self->ws_).close();
+  });
+}
+
+void session::close_going_away() {
+  boost::asio::post(ws_.get_executor(), [self = shared_from_this()] {
+    {
+      std::lock_guard lock(self->mutex_);
+      if (self->closing_) return;
+      self->closing_ = true;
+    }
+    if (!self->ws_.is_open()) return;
+    self->ws_.async_close(websocket::close_code::going_away, [self](beast::error_code) {});
+  });
+}
+
+void session::finish(const char* why) {
+  if (finished_.exchange(true)) return;
+  {
+    std::lock_guard lock(mutex_);
+    closing_ = true;
+    queue_.clear();
+    pending_pose_.reset();
+  }
+  spdlog::debug("ws client left: {}", why);
+  if (joined_) hub_.leave(this);
+}
+
+}  // namespace marionette::ws

@@ -1,0 +1,69 @@
+// One WebSocket client of /ws. All socket work runs on the session's strand with one write in
+// flight. What waits to be sent is bounded: the newest pose only (latest wins) plus a small
+// queue of other messages (gestures, skeleton, replies). Clients may send control messages:
+// {"type":"subscribe","topics":["pose","gesture"]} and {"type":"ping"}.
+// Thread-safety: offer() and close calls from any thread; the rest on the strand.
+#pragma once
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <boost/beast/websocket.hpp>
+#include <atomic>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "http/types.hpp"
+
+namespace marionette::ws {
+
+class hub;
+
+class session : public std::enable_shared_from_this<session> {
+ public:
+  // `token` keeps the server's connection count while the session lives.
+  session(boost::asio::ip::tcp::socket&& socket, hub& owner, unsigned topics, std::shared_ptr<void> token);
+  ~session();
+
+  // Accepts the upgrade request, then joins the hub.
+  void run(http::request req);
+
+  unsigned topics() const { return topics_.load(); }
+  // [any-thread] Queue a message; a pose replaces the pose still waiting.
+  void offer(std::shared_ptr<const std::string> text, bool is_pose);
+  // [any-thread] Seconds the current write has been blocked, 0 when none is in flight.
+  double write_blocked_for(double now) const;
+  // [any-thread] Close the socket at once (stalled client).
+  void abort();
+  // [any-thread] Send a close frame with "going away".
+  void close_going_away();
+
+ private:
+  void on_accept(boost::beast::error_code ec);
+  void do_read();
+  void on_read(boost::beast::error_code ec, std::size_t bytes);
+  void handle_control(const std::string& text);
+  void do_write();
+  void on_write(boost::beast::error_code ec, std::size_t bytes);
+  void finish(const char* why);
+
+  boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+  hub& hub_;
+  std::atomic<unsigned> topics_;
+  std::shared_ptr<void> token_;
+  boost::beast::flat_buffer read_buffer_;
+
+  std::mutex mutex_;  // guards the fields below (offered from the pipeline thread)
+  std::shared_ptr<const std::string> pending_pose_;
+  std::deque<std::shared_ptr<const std::string>> queue_;
+  std::shared_ptr<const std::string> writing_;  // keeps the text alive during the write
+  bool scheduled_ = false;                      // a do_write is posted or a write is in flight
+  bool closing_ = false;
+  std::atomic<double> write_started_{0};
+  std::atomic<bool> joined_{false};
+  std::atomic<bool> finished_{false};
+};
+
+}  // namespace marionette::ws

@@ -49,7 +49,7 @@ inline constexpr char recognizer_params_schema[] = R"json({
         "templates": {"type": ["integer", "string"], "default": 1, "description": "templates per class: a count or \"all\""},
         "threshold_rule": {"type": "string", "enum": ["scaled", "margin", "paper"], "default": "scaled"},
         "margin_k": {"type": "number", "minimum": 0, "default": 3},
-        "scale": {"type": "number", "exclusiveMinimum": 0, "default": 1.5}
+        "scale": {"type": "number", "exclusiveMinimum": 0, "default": 1.2}
       }
     },
     "recognition": {

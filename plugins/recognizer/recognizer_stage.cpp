@@ -1,5 +1,7 @@
 #include "recognizer_stage.hpp"
 
+#include "recording_preparation.hpp"
+
 #include <marionette/atomic_file.hpp>
 
 #include <fmt/format.h>
@@ -152,7 +154,8 @@ gesture_example recognizer_stage::example_from_body(const nlohmann::json& body, 
   }
   gesture_example e;
   if (body.contains("id") && body.at("id").is_string()) e.id = body.at("id").get<std::string>();
-  e.sample = extract_gesture(frames, settings_.features);
+  // A recorded example keeps only its gesture (the rest around it is cut as the live stream's is).
+  e.sample = extract_gesture(gesture_frames(frames, settings_.segmentation), settings_.features);
   (void)index;
   return e;
 }

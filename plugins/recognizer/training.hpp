@@ -21,7 +21,7 @@ struct training_settings {
   //   "scaled"  scale * max(mean(D) + sd(D), max(D)) (default; measured in docs/recognizer.md)
   std::string threshold_rule = "scaled";
   double margin_k = 3.0;
-  double scale = 1.5;
+  double scale = 1.2;
   // Threshold of a class with one example (no distances to learn from); infinity accepts all.
   double single_example_threshold = dtw_infinity;
 };

@@ -1,0 +1,78 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "gesture_eval.hpp"
+
+using namespace marionette::recognizer;
+
+namespace {
+
+nlohmann::json eval(gesture_eval_options o) {
+  o.json = true;
+  std::ostringstream out, err;
+  EXPECT_EQ(run_gesture_eval(o, out, err), 0) << err.str();
+  return nlohmann::json::parse(out.str());
+}
+
+const std::string data = std::string(MARIONETTE_SHARED_DIR) + "/data/gestures/";
+
+}  // namespace
+
+// The figures recorded in docs/recognizer.md, with a small tolerance.
+TEST(RecognizerAccuracy, RacketSportsPlainDtwBaseline) {
+  gesture_eval_options o;
+  o.csv = data + "racketsports/racketsports.csv";
+  o.templates = "all";
+  o.closed_set = true;
+  o.params_json = R"({"features": {"normalise": "none"}, "segmentation": {"mode": "off"}})";
+  const auto j = eval(o);
+  EXPECT_EQ(j["tested"], 152);
+  EXPECT_NEAR(j["accuracy"].get<double>(), 0.8947, 0.005);
+  EXPECT_EQ(j["confusion"].size(), 4u);
+  EXPECT_EQ(j["confusion"]["Squash_ForehandBoast"]["null"], 0);
+}
+
+TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
+  gesture_eval_options o;
+  o.csv = data + "android-digits/android_digits.csv";
+  o.protocol = "within";
+  o.group = {"user"};
+  o.train = 5;
+  o.closed_set = true;
+  o.params_json = R"({"segmentation": {"mode": "off"}})";
+  const auto plain = eval(o);
+  EXPECT_EQ(plain["tested"], 250);
+  EXPECT_NEAR(plain["accuracy"].get<double>(), 0.824, 0.01);
+  o.templates = "all";
+  EXPECT_NEAR(eval(o)["accuracy"].get<double>(), 0.888, 0.01);
+  // Open set with the default threshold rule: both figures recorded in the docs.
+  o.templates = "1";
+  o.closed_set = false;
+  o.open_set = true;
+  o.params_json = "{}";
+  const auto open = eval(o);
+  EXPECT_GT(open["accuracy"].get<double>(), 0.70);
+  EXPECT_GT(open["unknown_rejected"].get<double>(), 0.55);
+}
+
+TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {
+  gesture_eval_options o;
+  o.csv = data + "racketsports/racketsports.csv";
+  o.protocol = "sideways";
+  std::ostringstream out, err;
+  EXPECT_EQ(run_gesture_eval(o, out, err), 2);
+  EXPECT_EQ(err.str(),
+            "gesture-eval: --protocol: unknown protocol \"sideways\" (use split, within or leave-one-out)\n");
+  o.protocol = "split";
+  o.templates = "zero";
+  err.str("");
+  EXPECT_EQ(run_gesture_eval(o, out, err), 2);
+  EXPECT_EQ(err.str(), "gesture-eval: --templates must be a positive count or \"all\"\n");
+  o.templates = "1";
+  o.csv = "/nonexistent.csv";
+  err.str("");
+  EXPECT_EQ(run_gesture_eval(o, out, err), 2);
+  EXPECT_EQ(err.str(), "gesture-eval: cannot open /nonexistent.csv\n");
+}

@@ -1,0 +1,252 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "recognizer_stage.hpp"
+#include "synthetic_gesture.hpp"
+
+using namespace marionette::recognizer;
+using recognizer_test::synthetic_gesture;
+
+namespace {
+
+// A tiny host: records emitted gesture events; counters and logs go nowhere.
+struct test_host {
+  struct event {
+    mar_gesture_kind kind;
+    std::string name;
+    double distance, speed;
+  };
+  mar_host table{};
+  std::string dir;
+  std::vector<event> events;
+
+  explicit test_host(std::string data_dir) : dir(std::move(data_dir)) {
+    table.struct_size = sizeof(mar_host);
+    table.host_data = this;
+    table.log = [](const mar_host*, mar_log_level, const char*) {};
+    table.emit = [](const mar_host* h, const mar_message* m) {
+      auto* self = static_cast<test_host*>(h->host_data);
+      if (m->type == MAR_MSG_GESTURE) {
+        const auto* g = m->as.gesture;
+        self->events.push_back({g->kind, g->name ? g->name : "", g->distance, g->speed});
+      }
+      return MAR_OK;
+    };
+    table.now = [](const mar_host*) { return 0.0; };
+    table.count = [](const mar_host*, const char*, const char*, uint64_t) {};
+    table.gauge = [](const mar_host*, const char*, double) {};
+    table.peer_extension = [](const mar_host*, const char*, mar_stage**) -> const void* { return nullptr; };
+    table.data_dir = dir.c_str();
+    table.stage_id = "recognizer";
+    table.pipeline_name = "test";
+  }
+};
+
+// The stage as the daemon sees it: created through the plugin entry, driven through the ABI.
+struct live_stage {
+  mar_stage* stage = nullptr;
+  explicit live_stage(test_host& host, const std::string& params = "{}") {
+    const auto* entry = recognizer_plugin_entry();
+    const auto* factory =
+        static_cast<const mar_stage_factory*>(entry->get_factory(MARIONETTE_STAGE_FACTORY_ID));
+    EXPECT_EQ(std::string(factory->descriptor(factory, 0)->id), "recognizer.dtw");
+    mar_error error{};
+    stage = factory->create(factory, 0, &host.table, params.c_str(), &error);
+    EXPECT_NE(stage, nullptr) << error.message;
+  }
+  ~live_stage() {
+    if (stage) {
+      stage->stop(stage);
+      stage->destroy(stage);
+    }
+  }
+  struct response {
+    int status;
+    nlohmann::json body;
+  };
+  response request(const std::string& method, const std::string& target, const std::string& body = "",
+                   const std::string& name = "") {
+    const auto* rest =
+        static_cast<const mar_rest_extension*>(stage->get_extension(stage, MARIONETTE_EXT_REST));
+    const std::string pattern = target.substr(0, target.find('?'));
+    uint32_t route = rest->route_count;
+    std::string path = target;
+    for (uint32_t i = 0; i < rest->route_count; ++i)
+      if (method == rest->routes[i].method && pattern == rest->routes[i].pattern) route = i;
+    EXPECT_LT(route, rest->route_count) << method << " " << pattern;
+    const char* names[] = {"name"};
+    const char* values[] = {name.c_str()};
+    mar_http_request r{method.c_str(),     path.c_str(),           body.data(), body.size(),
+                       "application/json", name.empty() ? 0u : 1u, names,       values};
+    response out{0, nullptr};
+    mar_http_responder responder{&out, [](void* ctx, int status, const char*, const char* b, size_t n) {
+                                   auto* o = static_cast<response*>(ctx);
+                                   o->status = status;
+                                   o->body = nlohmann::json::parse(std::string(b, n));
+                                 }};
+    rest->handle(stage, route, &r, &responder);
+    return out;
+  }
+  void play(const std::vector<motion_frame>& frames) {
+    for (const auto& f : frames) {
+      mar_motion_sample s{};
+      s.t = f.t;
+      s.imu.t = f.t;
+      for (int k = 0; k < 3; ++k) {
+        s.imu.accel[k] = f.accel[k];
+        s.imu.gyro[k] = f.gyro[k];
+        s.imu.mag[k] = f.mag[k];
+        s.linear_accel[k] = f.linear_accel[k];
+        s.euler[k] = f.euler[k];
+      }
+      s.imu.buttons = f.buttons;
+      s.imu.pressed = f.pressed;
+      s.imu.released = f.released;
+      mar_message m{};
+      m.type = MAR_MSG_MOTION;
+      m.as.motion = &s;
+      mar_error error{};
+      ASSERT_EQ(stage->process(stage, &m, &error), MAR_OK) << error.message;
+    }
+  }
+};
+
+nlohmann::json samples_of(const std::vector<motion_frame>& frames) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& f : frames)
+    out.push_back({{"t", f.t}, {"linear_accel", f.linear_accel}, {"gyro", f.gyro}, {"euler", f.euler}});
+  return out;
+}
+
+nlohmann::json class_body(const std::string& name, int shape) {
+  nlohmann::json ex = nlohmann::json::array();
+  for (double gain : {0.9, 1.0, 1.1})
+    ex.push_back({{"samples", samples_of(synthetic_gesture(shape, 1.2, gain))}});
+  return {{"name", name}, {"examples", ex}};
+}
+
+std::string fresh_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("marionette-recognizer-" + name + "-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+}  // namespace
+
+TEST(RecognizerStage, TemplatesPersistAcrossARestart) {
+  const std::string dir = fresh_dir("persist");
+  {
+    test_host host(dir);
+    live_stage s(host);
+    EXPECT_EQ(s.request("POST", "/api/templates", class_body("circle", 0).dump()).status, 201);
+    EXPECT_EQ(s.request("POST", "/api/templates", class_body("shake", 1).dump()).status, 201);
+  }
+  test_host host(dir);
+  live_stage s(host);
+  const auto list = s.request("GET", "/api/templates");
+  ASSERT_EQ(list.status, 200);
+  ASSERT_EQ(list.body["templates"].size(), 2u);
+  EXPECT_EQ(list.body["templates"][0]["name"], "circle");
+  EXPECT_EQ(list.body["templates"][0]["examples"].size(), 3u);
+  s.play(synthetic_gesture(1, 1.2, 1.05));
+  ASSERT_FALSE(host.events.empty());
+  EXPECT_EQ(host.events.back().kind, MAR_GESTURE_RECOGNIZED);
+  EXPECT_EQ(host.events.back().name, "shake");
+  // Deleting one class and restarting keeps the other.
+  EXPECT_EQ(s.request("DELETE", "/api/templates/{name}", "", "circle").status, 200);
+  test_host host2(dir);
+  live_stage again(host2);
+  const auto after = again.request("GET", "/api/templates");
+  ASSERT_EQ(after.body["templates"].size(), 1u);
+  EXPECT_EQ(after.body["templates"][0]["name"], "shake");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RecognizerStage, RestErrorsSayWhy) {
+  const std::string dir = fresh_dir("errors");
+  test_host host(dir);
+  live_stage s(host);
+  auto r = s.request("POST", "/api/templates", "{not json");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.body["error"], "invalid JSON");
+  r = s.request("POST", "/api/templates", "[1]");
+  EXPECT_EQ(r.status, 400);
+  EXPECT_EQ(r.body["error"], "body must be a JSON object");
+  r = s.request("POST", "/api/templates", R"({"examples": []})");
+  EXPECT_EQ(r.status, 422);
+  EXPECT_EQ(r.body,
+            nlohmann::json({{"error", "invalid template"}, {"detail", "name: is required (a string)"}}));
+  r = s.request("POST", "/api/templates", R"({"name": "a b", "examples": []})");
+  EXPECT_EQ(r.body["detail"], "name: must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
+  r = s.request("POST", "/api/templates", R"({"name": "wave", "examples": [{"samples": [{"t": 0}]}]})");
+  EXPECT_EQ(r.status, 422);
+  EXPECT_EQ(r.body["detail"], "examples[0].samples: needs at least 3 samples");
+  r = s.request(
+      "POST", "/api/templates",
+      R"({"name": "wave", "examples": [{"samples": [{"t": 0, "gyro": [0,0,0]}, {"t": 1}, {"t": 2}]}]})");
+  EXPECT_EQ(r.body["detail"], "examples[0].samples[0]: missing \"linear_accel\"");
+  EXPECT_EQ(s.request("POST", "/api/templates", class_body("wave", 0).dump()).status, 201);
+  r = s.request("POST", "/api/templates", class_body("wave", 0).dump());
+  EXPECT_EQ(r.status, 409);
+  EXPECT_EQ(r.body, nlohmann::json({{"error", "template exists"}, {"detail", "wave"}}));
+  r = s.request("GET", "/api/templates/{name}", "", "nope");
+  EXPECT_EQ(r.status, 404);
+  EXPECT_EQ(r.body, nlohmann::json({{"error", "unknown template"}, {"detail", "nope"}}));
+  EXPECT_EQ(s.request("DELETE", "/api/templates/{name}", "", "nope").status, 404);
+  EXPECT_EQ(s.request("PUT", "/api/templates/{name}", R"({"threshold": -1})", "wave").body["detail"],
+            "threshold: must be a number >= 0 or null");
+  r = s.request("POST", "/api/recordings/stop");
+  EXPECT_EQ(r.status, 409);
+  EXPECT_EQ(r.body["error"], "no recording in progress");
+  r = s.request("POST", "/api/recordings", R"({"template": "wave", "mode": "later"})");
+  EXPECT_EQ(r.body["detail"], "mode: must be \"next\" or \"manual\"");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RecognizerStage, RecordingTheNextGestureAddsAnExampleAndNewClassesTakeEffectAtOnce) {
+  const std::string dir = fresh_dir("record");
+  test_host host(dir);
+  live_stage s(host);
+  ASSERT_EQ(s.request("POST", "/api/templates", class_body("circle", 0).dump()).status, 201);
+  ASSERT_EQ(s.request("POST", "/api/recordings", R"({"template": "twist"})").status, 202);
+  s.play(synthetic_gesture(2, 1.2, 1.0));
+  auto r = s.request("GET", "/api/templates/{name}", "", "twist");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.body["examples"].size(), 1u);
+  // Two more examples over REST, then the class is live.
+  for (double gain : {0.95, 1.08}) {
+    nlohmann::json ex{{"samples", samples_of(synthetic_gesture(2, 1.2, gain))}};
+    ASSERT_EQ(s.request("POST", "/api/templates/{name}/examples", ex.dump(), "twist").status, 201);
+  }
+  host.events.clear();
+  s.play(synthetic_gesture(2, 1.2, 1.03));
+  ASSERT_FALSE(host.events.empty());
+  EXPECT_EQ(host.events.back().kind, MAR_GESTURE_RECOGNIZED);
+  EXPECT_EQ(host.events.back().name, "twist");
+  // Export, then import into a fresh stage.
+  const auto exported = s.request("GET", "/api/templates?export=1");
+  test_host other_host(fresh_dir("import"));
+  live_stage other(other_host);
+  r = other.request("POST", "/api/templates", exported.body.dump());
+  EXPECT_EQ(r.status, 201);
+  EXPECT_EQ(r.body["classes"], 2);
+  EXPECT_EQ(other.request("POST", "/api/templates", exported.body.dump()).status, 409);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(other_host.dir);
+}
+
+TEST(RecognizerStage, BadParamsNameTheField) {
+  test_host host(fresh_dir("params"));
+  const auto* factory = static_cast<const mar_stage_factory*>(
+      recognizer_plugin_entry()->get_factory(MARIONETTE_STAGE_FACTORY_ID));
+  mar_error error{};
+  EXPECT_EQ(factory->create(factory, 0, &host.table, R"({"segmentation": {"min_duration": 20}})", &error),
+            nullptr);
+  EXPECT_EQ(error.code, MAR_BAD_PARAMS);
+  EXPECT_STREQ(error.message, "segmentation.min_duration: must be below max_duration");
+  std::filesystem::remove_all(host.dir);
+}

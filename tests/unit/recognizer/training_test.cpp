@@ -1,0 +1,124 @@
+#include <gtest/gtest.h>
+
+#include "classifier.hpp"
+#include "training.hpp"
+
+using namespace marionette::recognizer;
+
+namespace {
+
+// A 1-D example: a ramp of `n` rows scaled by `gain`.
+gesture_example ramp(const std::string& id, double gain, std::size_t n = 20) {
+  gesture_example e;
+  e.id = id;
+  e.sample.features = series(1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = gain * static_cast<double>(i) / static_cast<double>(n - 1);
+    e.sample.features.push_back(std::span<const double>(&v, 1), 0.01 * static_cast<double>(i));
+  }
+  e.sample.duration = e.sample.features.duration();
+  return e;
+}
+
+}  // namespace
+
+TEST(RecognizerTraining, TemplateIsTheExampleClosestToTheOthers) {
+  gesture_class c;
+  c.name = "ramp";
+  for (double g : {1.0, 1.2, 1.1, 2.0}) c.examples.push_back(ramp("g" + std::to_string(g), g));
+  training_settings s;
+  s.threshold_rule = "paper";
+  train_class(c, s, {});
+  ASSERT_EQ(c.templates.size(), 1u);
+  EXPECT_EQ(c.examples[c.templates[0]].id, ramp("g" + std::to_string(1.2), 1.2).id);
+  // The paper's threshold: mean distance from the template to the other three.
+  double sum = 0;
+  for (std::size_t e = 0; e < c.examples.size(); ++e)
+    if (e != c.templates[0])
+      sum += dtw_distance(c.examples[e].sample.features, c.examples[c.templates[0]].sample.features).distance;
+  EXPECT_NEAR(c.threshold, sum / 3.0, 1e-12);
+  EXPECT_EQ(c.training_distances.size(), 3u);
+}
+
+TEST(RecognizerTraining, ThresholdRules) {
+  const std::vector<double> d{1.0, 2.0, 3.0};
+  training_settings s;
+  s.threshold_rule = "paper";
+  EXPECT_DOUBLE_EQ(threshold_from_distances(d, s), 2.0);
+  s.threshold_rule = "margin";
+  s.margin_k = 2.0;
+  EXPECT_DOUBLE_EQ(threshold_from_distances(d, s), 4.0);  // mean 2 + 2 * sd 1
+  s.threshold_rule = "scaled";
+  s.scale = 1.5;
+  EXPECT_DOUBLE_EQ(threshold_from_distances(d, s), 4.5);  // 1.5 * max(mean + sd, max) = 1.5 * 3
+  EXPECT_TRUE(std::isinf(threshold_from_distances({}, s)));
+}
+
+TEST(RecognizerTraining, KMedoidsCoverTwoClusters) {
+  gesture_class c;
+  c.name = "two";
+  for (double g : {1.0, 1.05, 1.1, 5.0, 5.1, 5.2}) c.examples.push_back(ramp(std::to_string(g), g));
+  training_settings s;
+  s.templates = 2;
+  train_class(c, s, {});
+  ASSERT_EQ(c.templates.size(), 2u);
+  EXPECT_EQ(c.templates[0], 1u);  // 1.05, the middle of the first cluster
+  EXPECT_EQ(c.templates[1], 4u);  // 5.1
+  s.templates = 0;
+  train_class(c, s, {});
+  EXPECT_EQ(c.templates.size(), 6u);
+}
+
+TEST(RecognizerTraining, NullClassAndAddingAClassLeavesOthersUntouched) {
+  std::vector<gesture_class> classes(2);
+  classes[0].name = "small";
+  classes[1].name = "big";
+  for (double g : {1.0, 1.1, 1.2}) classes[0].examples.push_back(ramp("s" + std::to_string(g), g));
+  for (double g : {4.0, 4.2, 4.4}) classes[1].examples.push_back(ramp("b" + std::to_string(g), g));
+  training_settings s;
+  for (auto& c : classes) train_class(c, s, {});
+  const double small_threshold = classes[0].threshold;
+  classifier_settings cs;
+  auto r = classify(classes, ramp("q", 1.15).sample.features, cs);
+  ASSERT_TRUE(r.accepted);
+  EXPECT_EQ(r.candidates[0].class_index, 0u);
+  EXPECT_EQ(r.candidates.size(), 2u);
+  // Far from everything: the null class; closed set: the nearest still wins.
+  r = classify(classes, ramp("q", 9.0).sample.features, cs);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(r.candidates[0].class_index, 1u);
+  cs.null_class = false;
+  EXPECT_TRUE(classify(classes, ramp("q", 9.0).sample.features, cs).accepted);
+  classes.push_back({});
+  classes[2].name = "huge";
+  for (double g : {9.0, 9.5}) classes[2].examples.push_back(ramp("h" + std::to_string(g), g));
+  train_class(classes[2], s, {});
+  EXPECT_DOUBLE_EQ(classes[0].threshold, small_threshold);
+  cs.null_class = true;
+  r = classify(classes, ramp("q", 9.2).sample.features, cs);
+  ASSERT_TRUE(r.accepted);
+  EXPECT_EQ(r.candidates[0].class_index, 2u);
+}
+
+TEST(RecognizerTraining, PruningGivesTheSameAnswerAsExhaustiveSearch) {
+  std::vector<gesture_class> classes(3);
+  for (int c = 0; c < 3; ++c) {
+    classes[c].name = "c" + std::to_string(c);
+    for (int e = 0; e < 4; ++e)
+      classes[c].examples.push_back(ramp(std::to_string(e), 1.0 + c * 2.0 + e * 0.1, 15 + e * 3));
+    training_settings s;
+    s.templates = 0;
+    train_class(classes[c], s, {});
+  }
+  classifier_settings fast, exhaustive;
+  exhaustive.lower_bounds = false;
+  for (double g : {0.5, 1.7, 3.3, 6.0}) {
+    const auto q = ramp("q", g, 18).sample.features;
+    const auto a = classify(classes, q, fast), b = classify(classes, q, exhaustive);
+    ASSERT_EQ(a.candidates.size(), b.candidates.size());
+    for (std::size_t k = 0; k < a.candidates.size(); ++k) {
+      EXPECT_EQ(a.candidates[k].class_index, b.candidates[k].class_index);
+      EXPECT_DOUBLE_EQ(a.candidates[k].distance, b.candidates[k].distance);
+    }
+  }
+}

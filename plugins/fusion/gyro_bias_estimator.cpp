@@ -75,7 +75,7 @@ void gyro_bias_estimator::update(const quat& q6, const vec3& accel_earth, bool r
     if (p_[i] < p0_) p_[i] += v_;
 
   if (rest && s.bias_at_rest) {
-    correct({1, 0, 0, 0, 1, 0, 0, 0, 1}, gyro_lp - bias_, {w_rest_, w_rest_, w_rest_});
+    correct_direct(gyro_lp - bias_, w_rest_);
   } else if (s.bias_in_motion && ts_ > 0.0) {
     // The rate that would have removed the inclination disagreement in one sample, expressed as
     // a measurement of R b (earth frame x and y; z is not observed).
@@ -89,18 +89,39 @@ void gyro_bias_estimator::update(const quat& q6, const vec3& accel_earth, bool r
 void gyro_bias_estimator::correct(const mat3& h, vec3 e, const vec3& w) {
   const double clip = settings_->bias_clip;
   for (double& v : e) v = clamp(v, clip);
-  const mat3 ht = transpose(h);
-  // K = P Hᵀ (W + H P Hᵀ)⁻¹
-  const mat3 pht = multiply(p_, ht);
+  // P is symmetric, so H P = (P Hᵀ)ᵀ and the update needs only P Hᵀ:
+  // S = H P Hᵀ + W, K = P Hᵀ S⁻¹, b += K e, P -= K (P Hᵀ)ᵀ.
+  const mat3 pht = multiply(p_, transpose(h));
   mat3 s = multiply(h, pht);
   s[0] += w[0];
   s[4] += w[1];
   s[8] += w[2];
   const mat3 k = multiply(pht, inverse(s));
   bias_ = bias_ + apply(k, e);
-  // P = P - K H P
-  const mat3 khp = multiply(multiply(k, h), p_);
-  for (int i = 0; i < 9; ++i) p_[i] -= khp[i];
+  const mat3 kph = multiply(k, transpose(pht));
+  for (int i = 0; i < 9; ++i) p_[i] -= kph[i];
+  // Keep P exactly symmetric against rounding.
+  p_[1] = p_[3] = 0.5 * (p_[1] + p_[3]);
+  p_[2] = p_[6] = 0.5 * (p_[2] + p_[6]);
+  p_[5] = p_[7] = 0.5 * (p_[5] + p_[7]);
+  for (double& b : bias_) b = clamp(b, clip);
+}
+
+void gyro_bias_estimator::correct_direct(vec3 e, double w) {
+  const double clip = settings_->bias_clip;
+  for (double& v : e) v = clamp(v, clip);
+  // H = I: S = P + w I, K = P S⁻¹, P -= K P.
+  mat3 s = p_;
+  s[0] += w;
+  s[4] += w;
+  s[8] += w;
+  const mat3 k = multiply(p_, inverse(s));
+  bias_ = bias_ + apply(k, e);
+  const mat3 kp = multiply(k, p_);
+  for (int i = 0; i < 9; ++i) p_[i] -= kp[i];
+  p_[1] = p_[3] = 0.5 * (p_[1] + p_[3]);
+  p_[2] = p_[6] = 0.5 * (p_[2] + p_[6]);
+  p_[5] = p_[7] = 0.5 * (p_[5] + p_[7]);
   for (double& b : bias_) b = clamp(b, clip);
 }
 

@@ -33,6 +33,8 @@ class gyro_bias_estimator {
  private:
   // Kalman measurement update for y = H b + noise, e = y - H b, noise variances w.
   void correct(const mat3& h, vec3 e, const vec3& w);
+  // The same for a direct measurement of the bias (H = I) with equal noise on every axis.
+  void correct_direct(vec3 e, double w);
 
   const robust_settings* settings_;
   double ts_ = 0.0;

@@ -97,8 +97,14 @@ class sample_period_tracker {
     if (period_ <= 0.0) {
       period_ = dt;
     } else {
-      // A long gap (lost samples) must not drag the estimate of the regular period.
-      if (dt > 4.0 * period_) return false;
+      // A long gap (lost samples) must not drag the estimate of the regular period; many in a
+      // row are a new, slower rate.
+      if (dt > 4.0 * period_) {
+        if (++long_in_a_row_ < 10) return false;
+        period_ = dt;
+        count_ = 0;
+      }
+      long_in_a_row_ = 0;
       period_ += 0.01 * (dt - period_);
       if (count_ < 100) period_ = (period_ * count_ + dt) / (count_ + 1);
     }
@@ -110,12 +116,17 @@ class sample_period_tracker {
     return false;
   }
   double period() const { return applied_; }
-  void reset() { period_ = applied_ = 0.0, count_ = 0; }
+  void reset() {
+    period_ = applied_ = 0.0;
+    count_ = 0;
+    long_in_a_row_ = 0;
+  }
 
  private:
   double tolerance_;
   double period_ = 0.0, applied_ = 0.0;
   long count_ = 0;
+  int long_in_a_row_ = 0;
 };
 
 }  // namespace marionette::fusion

@@ -56,11 +56,20 @@ inline quat about_z(double angle) { return {std::cos(0.5 * angle), 0.0, 0.0, std
 
 // The rotation of angle |rate|·dt about rate's axis (the exact step of a constant angular rate).
 inline quat from_rotation_vector(const vec3& rate, double dt) {
-  const double n = norm(rate);
-  if (!(n > 1e-12)) return {1.0, 0.5 * rate[0] * dt, 0.5 * rate[1] * dt, 0.5 * rate[2] * dt};
-  const double half = 0.5 * n * dt;
-  const double s = std::sin(half) / n;
-  return {std::cos(half), s * rate[0], s * rate[1], s * rate[2]};
+  const double n2 = dot(rate, rate);
+  const double h2 = 0.25 * n2 * dt * dt;  // (half angle)^2
+  double c, s;                            // cos(half), sin(half) / |rate|
+  if (h2 < 2.5e-3) {
+    // Taylor series to h^8 (|h| < 0.05: the truncation is below 1e-16).
+    c = 1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0)));
+    s = 0.5 * dt * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0))));
+  } else {
+    const double n = std::sqrt(n2);
+    const double half = 0.5 * n * dt;
+    c = std::cos(half);
+    s = std::sin(half) / n;
+  }
+  return {c, s * rate[0], s * rate[1], s * rate[2]};
 }
 
 // The rotation matrix of q, row-major (v_e = R v_s).

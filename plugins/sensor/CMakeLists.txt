@@ -14,6 +14,9 @@ add_library(marionette_sensor_core STATIC
   udp_source.cpp
   serial_source.cpp
   replay_source.cpp
+  gesture_trajectory.cpp
+  synthetic_imu.cpp
+  simulate.cpp
   plugin.cpp)
 add_library(marionette::sensor_core ALIAS marionette_sensor_core)
 # Headers are included as "sensor/<name>.hpp".

@@ -115,6 +115,8 @@ void binary_parser::decode_frame(const uint8_t* frame, std::size_t payload_size,
   s.seq = get<uint32_t>(frame + 4);
   raw.has_seq = true;
   const uint64_t t_us = get<uint64_t>(p);
+  // Beyond 2^53 us (285 years) a time no longer survives the trip through a double.
+  if (t_us != binary_no_time && t_us > (uint64_t{1} << 53)) return out.on_drop(drop_reason::malformed);
   raw.has_time = t_us != binary_no_time;
   s.t = raw.has_time ? static_cast<double>(t_us) * 1e-6 : 0.0;
   for (int i = 0; i < 3; ++i) s.gyro[i] = get<float>(p + 8 + 4 * i);

@@ -9,7 +9,7 @@
 //   8      N     payload
 //   8+N    2     CRC-16/CCITT-FALSE of bytes 2 .. 8+N-1 (type, length, sequence, payload)
 //
-// Type 1 payload: t_us uint64 (microseconds; all ones = no time), gyro float32[3] rad/s,
+// Type 1 payload: t_us uint64 (microseconds, at most 2^53; all ones = no time), gyro float32[3] rad/s,
 // accel float32[3] m/s^2, mag float32[3] uT (NaN = absent), temperature float32 degC (NaN =
 // absent), buttons uint32.
 #pragma once

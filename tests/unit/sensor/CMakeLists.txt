@@ -6,4 +6,5 @@ marionette_add_test(marionette_sensor_tests
     network_sources_test.cpp
     serial_source_test.cpp
     replay_source_test.cpp
+    simulate_test.cpp
   LIBS marionette::sensor_core util)

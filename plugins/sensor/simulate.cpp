@@ -1,0 +1,159 @@
+#include "sensor/simulate.hpp"
+
+#include "sensor/gesture_trajectory.hpp"
+#include "sensor/replay_source.hpp"
+#include "sensor/sample_writer.hpp"
+#include "sensor/source_stage.hpp"
+#include "sensor/synthetic_imu.hpp"
+
+#include <boost/asio/connect.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/ip/udp.hpp>
+#include <boost/asio/write.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <optional>
+#include <thread>
+#include <vector>
+
+namespace marionette::sensor {
+namespace {
+
+namespace asio = boost::asio;
+using clock = std::chrono::steady_clock;
+
+// Where samples go: one TCP stream, or one datagram per sample (plus the csv header first).
+class sample_link {
+ public:
+  sample_link(const std::string& connect, const std::string& udp) : tcp_(io_), udp_(io_) {
+    if (!connect.empty()) {
+      const host_port hp = host_port::parse(connect, "--connect");
+      asio::ip::tcp::resolver resolver(io_);
+      asio::connect(tcp_, resolver.resolve(hp.host, std::to_string(hp.port)));
+      tcp_.set_option(asio::ip::tcp::no_delay(true));
+    } else {
+      const host_port hp = host_port::parse(udp, "--udp");
+      asio::ip::udp::resolver resolver(io_);
+      target_ = resolver.resolve(hp.host, std::to_string(hp.port)).begin()->endpoint();
+      udp_.open(target_.protocol());
+    }
+  }
+  void send(const std::string& bytes) {
+    if (tcp_.is_open())
+      asio::write(tcp_, asio::buffer(bytes));
+    else
+      udp_.send_to(asio::buffer(bytes), target_);
+  }
+  bool stream() const { return tcp_.is_open(); }
+
+ private:
+  asio::io_context io_;
+  asio::ip::tcp::socket tcp_;
+  asio::ip::udp::socket udp_;
+  asio::ip::udp::endpoint target_;
+};
+
+// Hands out samples in order: a recording (shifted on each loop) or a script at a fixed rate.
+using sample_source = std::function<std::optional<mar_imu_sample>()>;
+
+sample_source recording_source(std::vector<mar_imu_sample> samples, bool loop) {
+  auto state = std::make_shared<std::pair<std::vector<mar_imu_sample>, std::size_t>>(std::move(samples), 0);
+  const double span = state->first.empty() ? 0.0 : state->first.back().t - state->first.front().t;
+  const double step = state->first.size() >= 2 ? span / static_cast<double>(state->first.size() - 1) : 0.01;
+  return [state, loop, span, step]() -> std::optional<mar_imu_sample> {
+    auto& [all, next] = *state;
+    if (all.empty()) return std::nullopt;
+    const std::size_t pass = next / all.size();
+    if (pass > 0 && !loop) return std::nullopt;
+    mar_imu_sample s = all[next % all.size()];
+    s.t += static_cast<double>(pass) * (span + step);
+    s.seq += pass * (all.back().seq + 1);  // later passes continue the numbering
+    ++next;
+    return s;
+  };
+}
+
+sample_source script_source(const std::string& name, double rate, bool loop, double duration) {
+  auto trajectory = std::make_shared<gesture_trajectory>(name);
+  auto imu = std::make_shared<synthetic_imu>();
+  auto next = std::make_shared<uint64_t>(0);
+  const bool endless = loop || duration > 0;
+  const double cycle = trajectory->duration();
+  return [=]() -> std::optional<mar_imu_sample> {
+    const double t = static_cast<double>(*next) / rate;
+    if (!endless && t >= cycle) return std::nullopt;
+    const uint64_t seq = (*next)++;
+    return imu->read(trajectory->at(t), t, seq);
+  };
+}
+
+}  // namespace
+
+int run_simulate(const simulate_options& o, std::ostream& out, std::ostream& err) {
+  if (o.connect.empty() == o.udp.empty()) {
+    err << "simulate: give exactly one of --connect HOST:PORT or --udp HOST:PORT\n";
+    return 2;
+  }
+  if (o.replay.empty() == o.script.empty()) {
+    err << "simulate: give exactly one of --replay FILE or --script NAME\n";
+    return 2;
+  }
+  if (!(o.rate > 0.0) || !std::isfinite(o.rate)) {
+    err << "simulate: --rate must be a number of samples per second > 0\n";
+    return 2;
+  }
+  if (!(o.duration >= 0.0)) {
+    err << "simulate: --duration must be >= 0\n";
+    return 2;
+  }
+  wire_format format;
+  sample_source source;
+  try {
+    format = parse_wire_format(o.format);
+    host_port::parse(o.connect.empty() ? o.udp : o.connect, o.connect.empty() ? "--udp" : "--connect");
+    if (!o.replay.empty()) {
+      parser_settings settings;
+      settings.max_line = 65536;
+      source = recording_source(read_samples(o.replay, "auto", settings), o.loop || o.duration > 0);
+    } else {
+      source = script_source(o.script, o.rate, o.loop, o.duration);
+    }
+  } catch (const std::exception& e) {
+    err << "simulate: " << e.what() << "\n";
+    return 2;
+  }
+
+  uint64_t sent = 0;
+  try {
+    sample_link link(o.connect, o.udp);
+    std::string bytes;
+    if (format == wire_format::csv) bytes = csv_record_header();
+    if (!link.stream() && !bytes.empty()) link.send(bytes), bytes.clear();
+    const clock::time_point begin = clock::now();
+    std::optional<double> first_t;
+    while (auto sample = source()) {
+      if (!first_t) first_t = sample->t;
+      const double offset = sample->t - *first_t;
+      if (o.duration > 0 && offset >= o.duration) break;
+      std::this_thread::sleep_until(
+          begin + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(offset)));
+      if (!link.stream() && format == wire_format::csv && sent > 0 && sent % 100 == 0)
+        bytes = csv_record_header();  // a lost first datagram must not lose the layout for good
+      append_sample(format, *sample, bytes);
+      link.send(bytes);
+      bytes.clear();
+      ++sent;
+    }
+  } catch (const std::exception& e) {
+    err << "simulate: " << e.what() << " after " << sent << " samples\n";
+    return 1;
+  }
+  out << "sent " << sent << " samples (" << to_string(format) << ") to "
+      << (o.connect.empty() ? o.udp : o.connect) << "\n";
+  return 0;
+}
+
+}  // namespace marionette::sensor

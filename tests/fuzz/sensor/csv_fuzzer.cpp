@@ -1,0 +1,37 @@
+// Fuzzes the csv parser: arbitrary bytes in arbitrary chunks; every sample out is finite and in
+// range, the line buffer stays bounded, and each sample written back as csv parses to itself.
+#include "fuzz_invariants.hpp"
+#include "sensor/csv_parser.hpp"
+#include "sensor/sample_writer.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+using namespace marionette::sensor;
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  if (size == 0) return 0;
+  const std::size_t chunk = 1 + data[0] % 61;
+  const std::string_view input(reinterpret_cast<const char*>(data) + 1, size - 1);
+  parser_settings settings;
+  settings.max_line = 256;
+  csv_parser parser(settings);
+  fuzzing::checking_receiver out;
+  for (std::size_t i = 0; i < input.size(); i += chunk) parser.feed(input.substr(i, chunk), 1.0, out);
+  parser.finish(1.0, out);
+
+  std::string text = csv_record_header();
+  for (const mar_imu_sample& s : out.samples) append_csv_line(s, text);
+  csv_parser again(settings);
+  fuzzing::checking_receiver back;
+  again.feed(text, 1.0, back);
+  fuzzing::require(back.samples.size() == out.samples.size());
+  for (std::size_t i = 0; i < out.samples.size(); ++i) {
+    const mar_imu_sample &a = out.samples[i], &b = back.samples[i];
+    fuzzing::require(a.t == b.t && a.buttons == b.buttons && a.flags == b.flags);
+    for (int k = 0; k < 3; ++k) fuzzing::require(a.gyro[k] == b.gyro[k] && a.accel[k] == b.accel[k]);
+  }
+  return 0;
+}

@@ -79,6 +79,7 @@ double unit_scale(quantity kind, std::string_view suffix) {
     case quantity::accel:
       if (suffix == "_ms2") return 1.0;
       if (suffix == "_g") return standard_gravity;
+      if (suffix == "_mg") return standard_gravity * 1e-3;
       break;
     case quantity::mag:
       if (suffix == "_ut") return 1.0;

@@ -92,6 +92,15 @@ TEST(SensorCsv, SecondsMicrosecondsNanoteslaAndSequence) {
   EXPECT_EQ(out.missing, 1u);
 }
 
+TEST(SensorCsv, MilliGAndMilliGauss) {
+  const auto out = parse("t,gx,gy,gz,ax_mg,ay_mg,az_mg,mx_mgauss,my_mgauss,mz_mgauss\n0,0,0,0,-500,0,1000,200,0,-400\n");
+  ASSERT_EQ(out.samples.size(), 1u);
+  EXPECT_DOUBLE_EQ(out.samples[0].accel[0], -0.5 * 9.80665);
+  EXPECT_DOUBLE_EQ(out.samples[0].accel[2], 9.80665);
+  EXPECT_DOUBLE_EQ(out.samples[0].mag[0], 20.0);
+  EXPECT_DOUBLE_EQ(out.samples[0].mag[2], -40.0);
+}
+
 TEST(SensorCsv, EmptyMagCellsMeanNoMagnetometer) {
   const auto out = parse("1,0,0,0,0,0,9.8,,,,0\n");
   ASSERT_EQ(out.samples.size(), 1u);

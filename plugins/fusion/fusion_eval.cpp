@@ -1,8 +1,9 @@
 #include "fusion_eval.hpp"
 
 #include <fmt/format.h>
+#include <time.h>
 #include <algorithm>
-#include <chrono>
+
 #include <filesystem>
 #include <ostream>
 #include <vector>
@@ -12,6 +13,13 @@
 namespace marionette::fusion {
 
 namespace {
+
+// CPU time of this thread, so that the throughput measures the filter, not the machine's load.
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 struct named_result {
   std::string trial;
@@ -34,7 +42,7 @@ fusion_eval_result evaluate_recording(const broad_recording& recording, const fu
   std::vector<quat> estimates(recording.rows.size());
   mar_imu_sample in{};
   mar_motion_sample out{};
-  const auto start = std::chrono::steady_clock::now();
+  const double start = cpu_seconds();
   for (std::size_t i = 0; i < recording.rows.size(); ++i) {
     const broad_row& row = recording.rows[i];
     in.t = in.host_t = row.t;
@@ -49,7 +57,7 @@ fusion_eval_result evaluate_recording(const broad_recording& recording, const fu
     engine.process(in, out);
     estimates[i] = {out.q[0], out.q[1], out.q[2], out.q[3]};
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = cpu_seconds() - start;
   result.samples = recording.rows.size();
   result.samples_per_second = seconds > 0.0 ? static_cast<double>(result.samples) / seconds : 0.0;
   for (std::size_t i = 0; i < recording.rows.size(); ++i) {

@@ -21,9 +21,9 @@ struct fusion_eval_options {
 };
 
 struct fusion_eval_result {
-  std::size_t samples = 0;  // samples processed
-  rmse_accumulator rmse;    // over the scored samples
-  double samples_per_second = 0.0;
+  std::size_t samples = 0;          // samples processed
+  rmse_accumulator rmse;            // over the scored samples
+  double samples_per_second = 0.0;  // engine updates per second of this thread's CPU time
 };
 
 // Runs the engine with settings over a recording and scores it.

@@ -24,6 +24,13 @@ fusion_settings settings_from(const nlohmann::json& params) {
 
 bool finite3(const double* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
+// Far beyond any sensor's range: such a reading is corrupt, and squaring it could overflow.
+constexpr double max_gyro = 1e4;   // rad/s
+constexpr double max_accel = 1e5;  // m/s^2
+bool within(const double* v, double limit) {
+  return std::abs(v[0]) <= limit && std::abs(v[1]) <= limit && std::abs(v[2]) <= limit;
+}
+
 size_t describe_thunk(const mar_stage* stage, char* buffer, size_t size) {
   const auto* box = static_cast<const sdk::detail::stage_box*>(stage->impl);
   const std::string text = static_cast<const complementary_stage&>(*box->object).describe_state();
@@ -85,6 +92,10 @@ mar_status complementary_stage::process(const mar_message& message) {
   const mar_imu_sample& in = *message.as.imu;
   if (!std::isfinite(in.t) || !finite3(in.gyro) || !finite3(in.accel)) {
     host().count("dropped", "non_finite");
+    return MAR_DROPPED;
+  }
+  if (!within(in.gyro, max_gyro) || !within(in.accel, max_accel)) {
+    host().count("dropped", "out_of_range");
     return MAR_DROPPED;
   }
   if (have_t_ && !(in.t > last_t_)) {

@@ -42,6 +42,7 @@ void fusion_engine::process(const mar_imu_sample& in, mar_motion_sample& out) {
   } else {
     paper_->update(gyro, accel, has_mag ? &mag : nullptr, dt);
     q = paper_->orientation_enu();
+    if (paper_period_.update(dt)) paper_rest_->set_period(paper_period_.period());
     paper_rest_->update_gyro(gyro);
     paper_rest_->update_accel(accel, dt > 0.0 ? dt : 0.0);
     if (paper_rest_->at_rest()) flags |= MAR_MOTION_REST;
@@ -92,6 +93,7 @@ void fusion_engine::reset() {
   if (robust_) robust_->reset();
   if (paper_) paper_->reset();
   if (paper_rest_) paper_rest_->reset();
+  paper_period_.reset();
   have_t_ = false;
 }
 

@@ -40,6 +40,7 @@ class fusion_engine {
   std::unique_ptr<robust_filter> robust_;
   std::unique_ptr<paper_filter> paper_;
   std::unique_ptr<rest_detector> paper_rest_;  // rest flag in paper mode
+  sample_period_tracker paper_period_;         // its coefficients follow the sample rate
   double last_t_ = 0.0;
   bool have_t_ = false;
   uint64_t samples_ = 0;

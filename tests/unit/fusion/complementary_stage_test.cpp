@@ -145,6 +145,27 @@ TEST(FusionStage, LinearAccelerationFollowsEquations11And12) {
   stage->destroy(stage);
 }
 
+TEST(FusionStage, RestFlagFollowsTheSampleRateInBothModes) {
+  for (const char* params : {R"({"mode": "paper"})", "{}"}) {
+    SCOPED_TRACE(params);
+    test_host host;
+    mar_error error{};
+    mar_stage* stage = create(host, params, &error);
+    ASSERT_NE(stage, nullptr) << error.message;
+    synthetic_imu imu(26, 0.003, 0.03, 0.2);
+    const double rate = 2000.0 / 7.0;  // BROAD's 285.7 Hz
+    int i = 0;
+    // 1 s still (shorter than the 1.5 s rest needs), 2 s more, then a shake.
+    for (; i < static_cast<int>(1.0 * rate); ++i) send(stage, imu_sample(i / rate, imu.at({})));
+    EXPECT_FALSE(host.motions.back().flags & MAR_MOTION_REST);
+    for (; i < static_cast<int>(3.0 * rate); ++i) send(stage, imu_sample(i / rate, imu.at({})));
+    EXPECT_TRUE(host.motions.back().flags & MAR_MOTION_REST);
+    send(stage, imu_sample(i++ / rate, imu.at({}, {1.0, 0.0, 0.0})));
+    EXPECT_FALSE(host.motions.back().flags & MAR_MOTION_REST);
+    stage->destroy(stage);
+  }
+}
+
 TEST(FusionStage, BadParamsAreRefusedWithTheField) {
   test_host host;
   mar_error error{};
@@ -164,9 +185,13 @@ TEST(FusionStage, DropsNonFiniteAndNonIncreasingSamples) {
   auto bad = imu_sample(1.1, s);
   bad.gyro[1] = std::nan("");
   EXPECT_EQ(send(stage, bad), MAR_DROPPED);
+  auto huge = imu_sample(1.15, s);
+  huge.accel[2] = 1e200;
+  EXPECT_EQ(send(stage, huge), MAR_DROPPED);
   EXPECT_EQ(send(stage, imu_sample(1.2, s)), MAR_OK);
   EXPECT_EQ(host.motions.size(), 2u);
-  EXPECT_EQ(host.counted, (std::vector<std::string>{"dropped/time_not_increasing", "dropped/non_finite"}));
+  EXPECT_EQ(host.counted, (std::vector<std::string>{"dropped/time_not_increasing", "dropped/non_finite",
+                                                    "dropped/out_of_range"}));
   stage->destroy(stage);
 }
 

@@ -57,13 +57,16 @@ bvh_motion to_bvh(const avatar_clip& clip) {
     j.parent = bones[i].parent;
     j.offset = i == hips ? vec3::Zero() : bones[i].rest;
     if (i == hips) j.channels = {bvh_channel::x_position, bvh_channel::y_position, bvh_channel::z_position};
-    j.channels.insert(j.channels.end(), {bvh_channel::z_rotation, bvh_channel::x_rotation, bvh_channel::y_rotation});
+    j.channels.insert(j.channels.end(),
+                      {bvh_channel::z_rotation, bvh_channel::x_rotation, bvh_channel::y_rotation});
     j.first_channel = m.channel_count;
     m.channel_count += static_cast<int>(j.channels.size());
     if (bones[i].primary_child < 0) {
       j.has_end_site = true;
-      j.end_site = i == head ? vec3(0, 0.12, 0) : i == left_hand ? vec3(0.08, 0, 0)
-                 : i == right_hand ? vec3(-0.08, 0, 0) : vec3(0, 0, 0.05);
+      j.end_site = i == head         ? vec3(0, 0.12, 0)
+                   : i == left_hand  ? vec3(0.08, 0, 0)
+                   : i == right_hand ? vec3(-0.08, 0, 0)
+                                     : vec3(0, 0, 0.05);
     }
     m.joints.push_back(j);
   }
@@ -98,7 +101,8 @@ avatar_frame sample_clip(const avatar_clip& clip, double time) {
   const double w = u - a;
   avatar_frame f;
   f.root = (1.0 - w) * clip.frames[a].root + w * clip.frames[b].root;
-  for (int k = 0; k < bone_count; ++k) f.rotation[k] = clip.frames[a].rotation[k].slerp(w, clip.frames[b].rotation[k]);
+  for (int k = 0; k < bone_count; ++k)
+    f.rotation[k] = clip.frames[a].rotation[k].slerp(w, clip.frames[b].rotation[k]);
   return f;
 }
 }  // namespace marionette::synthesizer

@@ -12,8 +12,8 @@
 namespace marionette::synthesizer {
 
 struct avatar_frame {
-  vec3 root = vec3::Zero();                 // hips position, metres, avatar frame
-  std::array<quat, bone_count> rotation;    // local rotations, w x y z
+  vec3 root = vec3::Zero();               // hips position, metres, avatar frame
+  std::array<quat, bone_count> rotation;  // local rotations, w x y z
 };
 
 struct avatar_clip {

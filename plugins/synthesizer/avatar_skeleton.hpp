@@ -20,11 +20,25 @@
 namespace marionette::synthesizer {
 
 enum bone : int {
-  hips, spine, chest, neck, head,
-  left_upper_arm, left_lower_arm, left_hand,
-  right_upper_arm, right_lower_arm, right_hand,
-  left_upper_leg, left_lower_leg, left_foot, left_toes,
-  right_upper_leg, right_lower_leg, right_foot, right_toes,
+  hips,
+  spine,
+  chest,
+  neck,
+  head,
+  left_upper_arm,
+  left_lower_arm,
+  left_hand,
+  right_upper_arm,
+  right_lower_arm,
+  right_hand,
+  left_upper_leg,
+  left_lower_leg,
+  left_foot,
+  left_toes,
+  right_upper_leg,
+  right_lower_leg,
+  right_foot,
+  right_toes,
   bone_count
 };
 

@@ -33,7 +33,8 @@ class tokenizer {
 
   std::string_view next(const char* what) {
     skip_space();
-    if (pos_ >= text_.size()) throw bvh_error(line_, fmt::format("unexpected end of file, expected {}", what));
+    if (pos_ >= text_.size())
+      throw bvh_error(line_, fmt::format("unexpected end of file, expected {}", what));
     const size_t start = pos_;
     while (pos_ < text_.size() && !is_space(text_[pos_])) ++pos_;
     return text_.substr(start, pos_ - start);
@@ -64,7 +65,9 @@ class tokenizer {
   }
 
  private:
-  static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v'; }
+  static bool is_space(char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '\f' || c == '\v';
+  }
   void skip_space() {
     while (pos_ < text_.size() && is_space(text_[pos_])) {
       if (text_[pos_] == '\n') ++line_;
@@ -95,7 +98,8 @@ void parse_joint(tokenizer& in, bvh_motion& m, int parent, int depth) {
   joint.parent = parent;
   joint.name = std::string(in.rest_of_line());
   if (joint.name.empty()) throw bvh_error(in.line(), "joint without a name");
-  if (m.find(joint.name) >= 0) throw bvh_error(in.line(), fmt::format("duplicate joint name '{}'", joint.name));
+  if (m.find(joint.name) >= 0)
+    throw bvh_error(in.line(), fmt::format("duplicate joint name '{}'", joint.name));
   in.expect("{");
   in.expect("OFFSET");
   for (int i = 0; i < 3; ++i) joint.offset[i] = in.number("OFFSET");
@@ -139,7 +143,8 @@ void unwrap(bvh_motion& m) {
       for (int f = 1; f < m.frame_count; ++f) {
         const double previous = m.value(f - 1, c);  // already unwrapped
         const double raw = m.value(f, c);
-        m.value(f, c) = raw + 360.0 * std::round((previous - raw) / 360.0);
+        if (std::abs(raw - previous) > 180.0)
+          m.value(f, c) = raw + 360.0 * std::round((previous - raw) / 360.0);
       }
     }
   }
@@ -165,18 +170,20 @@ bvh_motion parse_bvh(std::string_view text, const bvh_load_settings& settings) {
   m.frame_time = in.number("Frame Time");
   if (!(m.frame_time > 0.0)) throw bvh_error(in.line(), "Frame Time must be positive");
   m.frame_count = static_cast<int>(frames);
-  m.values.resize(size_t(m.frame_count) * m.channel_count);
-  for (int f = 0; f < m.frame_count; ++f)
-    for (int c = 0; c < m.channel_count; ++c) {
-      if (in.at_end())
-        throw bvh_error(in.line(), fmt::format("file ends in frame {} of {} (channel {} of {})", f + 1,
-                                               m.frame_count, c + 1, m.channel_count));
-      m.value(f, c) = in.number("a channel value");
-    }
+  // Values are appended as read (a header may claim more frames than the file holds).
+  const size_t expected = size_t(m.frame_count) * size_t(m.channel_count);
+  m.values.reserve(std::min<size_t>(expected, size_t(1) << 20));
+  for (size_t i = 0; i < expected; ++i) {
+    if (in.at_end())
+      throw bvh_error(in.line(), fmt::format("file ends in frame {} of {} (channel {} of {})",
+                                             i / size_t(m.channel_count) + 1, m.frame_count,
+                                             i % size_t(m.channel_count) + 1, m.channel_count));
+    m.values.push_back(in.number("a channel value"));
+  }
   if (!in.at_end()) {
     in.next("");
-    throw bvh_error(in.line(), fmt::format("more values than {} frames of {} channels", m.frame_count,
-                                           m.channel_count));
+    throw bvh_error(in.line(),
+                    fmt::format("more values than {} frames of {} channels", m.frame_count, m.channel_count));
   }
   if (settings.unwrap_rotations) unwrap(m);
   return m;
@@ -193,12 +200,18 @@ bvh_motion load_bvh_file(const std::string& path, const bvh_load_settings& setti
 namespace {
 const char* channel_name(bvh_channel c) {
   switch (c) {
-    case bvh_channel::x_position: return "Xposition";
-    case bvh_channel::y_position: return "Yposition";
-    case bvh_channel::z_position: return "Zposition";
-    case bvh_channel::x_rotation: return "Xrotation";
-    case bvh_channel::y_rotation: return "Yrotation";
-    case bvh_channel::z_rotation: return "Zrotation";
+    case bvh_channel::x_position:
+      return "Xposition";
+    case bvh_channel::y_position:
+      return "Yposition";
+    case bvh_channel::z_position:
+      return "Zposition";
+    case bvh_channel::x_rotation:
+      return "Xrotation";
+    case bvh_channel::y_rotation:
+      return "Yrotation";
+    case bvh_channel::z_rotation:
+      return "Zrotation";
   }
   return "";
 }

@@ -43,8 +43,8 @@ struct bvh_motion {
   std::vector<bvh_joint> joints;  // parents before children (file order)
   int channel_count = 0;
   int frame_count = 0;
-  double frame_time = 0.0;        // seconds per frame
-  std::vector<double> values;     // frame_count rows of channel_count values, degrees / file units
+  double frame_time = 0.0;     // seconds per frame
+  std::vector<double> values;  // frame_count rows of channel_count values, degrees / file units
 
   double value(int frame, int channel) const { return values[size_t(frame) * channel_count + channel]; }
   double& value(int frame, int channel) { return values[size_t(frame) * channel_count + channel]; }

@@ -51,7 +51,7 @@ int fastica_whiten(const Eigen::MatrixXd& x, const fastica_settings& s, Eigen::M
   const Eigen::MatrixXd ek = vectors.leftCols(k);
   const Eigen::VectorXd d = values.head(k);
   whitening = d.cwiseSqrt().cwiseInverse().asDiagonal() * ek.transpose();  // D^-1/2 E^T
-  dewhitening = ek * d.cwiseSqrt().asDiagonal();                            // P = E D^1/2
+  dewhitening = ek * d.cwiseSqrt().asDiagonal();                           // P = E D^1/2
   return k;
 }
 
@@ -98,7 +98,8 @@ void canonicalise(fastica_model& m) {
   std::vector<Eigen::Index> order(static_cast<size_t>(k));
   std::iota(order.begin(), order.end(), 0);
   const Eigen::VectorXd norms = m.mixing.colwise().norm();
-  std::stable_sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) { return norms(a) > norms(b); });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](Eigen::Index a, Eigen::Index b) { return norms(a) > norms(b); });
   Eigen::MatrixXd mixing(m.mixing.rows(), k), unmixing(k, m.unmixing.cols()), sources(k, m.sources.cols());
   for (Eigen::Index i = 0; i < k; ++i) {
     const Eigen::Index j = order[size_t(i)];
@@ -136,7 +137,7 @@ fastica_model fit_fastica(const Eigen::MatrixXd& data, const fastica_settings& s
   }
   m.iterations = std::min(m.iterations, s.max_iterations);
   m.unmixing = w;
-  m.sources = w * z;                       // c(t)
+  m.sources = w * z;                         // c(t)
   m.mixing = m.dewhitening * w.transpose();  // P A (W is orthonormal, so A = W^T)
   canonicalise(m);
   return m;

@@ -20,11 +20,11 @@ struct fastica_settings {
   double max_reconstruction_error = 0.0;
   // ...and at least this fraction of the variance (0 = no variance rule).
   double min_variance_fraction = 0.0;
-  int max_components = 0;         // 0 = no cap
-  double alpha = 1.0;             // logcosh contrast: G(u) = log cosh(alpha u) / alpha
-  double tolerance = 1e-6;        // stop when max |1 - |<w_new, w_old>|| is below this
+  int max_components = 0;   // 0 = no cap
+  double alpha = 1.0;       // logcosh contrast: G(u) = log cosh(alpha u) / alpha
+  double tolerance = 1e-6;  // stop when max |1 - |<w_new, w_old>|| is below this
   int max_iterations = 200;
-  std::uint64_t seed = 20150214;  // start matrix
+  std::uint64_t seed = 20150214;         // start matrix
   double degenerate_eigenvalue = 1e-10;  // relative to the largest; such directions are dropped
 };
 
@@ -49,8 +49,8 @@ fastica_model fit_fastica(const Eigen::MatrixXd& data, const fastica_settings& s
 
 // The steps, exposed for tests and benchmarks.
 Eigen::VectorXd fastica_centre(const Eigen::MatrixXd& data, Eigen::MatrixXd& centred);
-int fastica_whiten(const Eigen::MatrixXd& centred, const fastica_settings& settings, Eigen::MatrixXd& whitening,
-                   Eigen::MatrixXd& dewhitening);
+int fastica_whiten(const Eigen::MatrixXd& centred, const fastica_settings& settings,
+                   Eigen::MatrixXd& whitening, Eigen::MatrixXd& dewhitening);
 Eigen::MatrixXd fastica_symmetric_decorrelation(const Eigen::MatrixXd& w);
 Eigen::MatrixXd fastica_start_matrix(int k, std::uint64_t seed);
 

@@ -17,9 +17,9 @@ struct joint_limit_settings {
 };
 
 struct joint_limits {
-  std::array<std::array<double, 3>, bone_count> low;   // degrees, rotation-vector components
+  std::array<std::array<double, 3>, bone_count> low;  // degrees, rotation-vector components
   std::array<std::array<double, 3>, bone_count> high;
-  std::array<std::array<double, 3>, bone_count> seen_low;   // database range before the margin
+  std::array<std::array<double, 3>, bone_count> seen_low;  // database range before the margin
   std::array<std::array<double, 3>, bone_count> seen_high;
 };
 
@@ -30,7 +30,8 @@ void anatomical_limits(int bone, std::array<double, 3>& low, std::array<double, 
 std::array<bool, 3> bone_dof(int bone);
 
 // Limits from the clips of the database (at least one).
-joint_limits limits_from_clips(const std::vector<const avatar_clip*>& clips, const joint_limit_settings& s = {});
+joint_limits limits_from_clips(const std::vector<const avatar_clip*>& clips,
+                               const joint_limit_settings& s = {});
 // Widens limits so that every sample of clip lies inside the database range.
 void include_clip(joint_limits& limits, const avatar_clip& clip);
 

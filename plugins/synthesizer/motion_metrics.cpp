@@ -100,7 +100,8 @@ avatar_clip resample_clip(const avatar_clip& clip, int frames) {
     const double w = u - a;
     avatar_frame& f = out.frames[size_t(i)];
     f.root = (1.0 - w) * clip.frames[a].root + w * clip.frames[b].root;
-    for (int k = 0; k < bone_count; ++k) f.rotation[k] = clip.frames[a].rotation[k].slerp(w, clip.frames[b].rotation[k]);
+    for (int k = 0; k < bone_count; ++k)
+      f.rotation[k] = clip.frames[a].rotation[k].slerp(w, clip.frames[b].rotation[k]);
   }
   make_sign_continuous(out);
   return out;

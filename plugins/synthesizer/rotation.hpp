@@ -17,9 +17,7 @@ constexpr double deg_per_rad = 180.0 / std::numbers::pi;
 constexpr double rad_per_deg = std::numbers::pi / 180.0;
 
 // Rotation about one principal axis (0 = x, 1 = y, 2 = z) by angle radians.
-inline quat axis_rotation(int axis, double angle) {
-  return quat(Eigen::AngleAxisd(angle, vec3::Unit(axis)));
-}
+inline quat axis_rotation(int axis, double angle) { return quat(Eigen::AngleAxisd(angle, vec3::Unit(axis))); }
 
 // q or -q, whichever is nearer to reference (same rotation; keeps curves continuous in sign).
 inline quat same_hemisphere(const quat& q, const quat& reference) {

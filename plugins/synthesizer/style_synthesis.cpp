@@ -9,16 +9,21 @@ namespace marionette::synthesizer {
 
 const char* operation_name(edit_operation op) {
   switch (op) {
-    case edit_operation::blend: return "blend";
-    case edit_operation::add: return "add";
-    case edit_operation::tune: return "tune";
-    case edit_operation::transfer: return "transfer";
+    case edit_operation::blend:
+      return "blend";
+    case edit_operation::add:
+      return "add";
+    case edit_operation::tune:
+      return "tune";
+    case edit_operation::transfer:
+      return "transfer";
   }
   return "blend";
 }
 
 bool parse_operation(const std::string& t, edit_operation& op) {
-  for (edit_operation o : {edit_operation::blend, edit_operation::add, edit_operation::tune, edit_operation::transfer})
+  for (edit_operation o :
+       {edit_operation::blend, edit_operation::add, edit_operation::tune, edit_operation::transfer})
     if (t == operation_name(o)) {
       op = o;
       return true;
@@ -30,7 +35,8 @@ Eigen::MatrixXd joint_curves(const avatar_clip& clip, const std::vector<int>& bo
   Eigen::MatrixXd m(3 * Eigen::Index(bones.size()), Eigen::Index(clip.frames.size()));
   for (size_t f = 0; f < clip.frames.size(); ++f)
     for (size_t i = 0; i < bones.size(); ++i)
-      m.block<3, 1>(3 * Eigen::Index(i), Eigen::Index(f)) = rotation_vector(clip.frames[f].rotation[bones[i]]) * deg_per_rad;
+      m.block<3, 1>(3 * Eigen::Index(i), Eigen::Index(f)) =
+          rotation_vector(clip.frames[f].rotation[bones[i]]) * deg_per_rad;
   return m;
 }
 
@@ -46,7 +52,8 @@ Eigen::MatrixXd align_in_time(const Eigen::MatrixXd& c, int frames, double speed
   Eigen::MatrixXd out(c.rows(), frames);
   if (n == 0) return Eigen::MatrixXd::Zero(c.rows(), frames);
   for (int i = 0; i < frames; ++i) {
-    const double u = std::min(double(n - 1), frames > 1 ? speed * double(i) * double(n - 1) / double(frames - 1) : 0.0);
+    const double u =
+        std::min(double(n - 1), frames > 1 ? speed * double(i) * double(n - 1) / double(frames - 1) : 0.0);
     const Eigen::Index a = std::min<Eigen::Index>(static_cast<Eigen::Index>(std::floor(u)), n - 1);
     const double t = u - double(a);
     auto at = [&](Eigen::Index k) { return c.col(std::clamp<Eigen::Index>(k, 0, n - 1)); };
@@ -103,9 +110,10 @@ Eigen::RowVectorXd matched_component(const Eigen::RowVectorXd& c2, const Eigen::
 }
 
 // The edit (eq 23 and its siblings) as a change of the curves: m' = m + delta.
-Eigen::MatrixXd edit(const fastica_model& model, const Eigen::MatrixXd& c2_aligned, const synthesis_settings& s) {
-  const Eigen::Index k = std::min<Eigen::Index>({Eigen::Index(std::max(s.components, 0)), model.components(),
-                                                c2_aligned.rows()});
+Eigen::MatrixXd edit(const fastica_model& model, const Eigen::MatrixXd& c2_aligned,
+                     const synthesis_settings& s) {
+  const Eigen::Index k = std::min<Eigen::Index>(
+      {Eigen::Index(std::max(s.components, 0)), model.components(), c2_aligned.rows()});
   const Eigen::Index frames = model.sources.cols();
   Eigen::MatrixXd delta = Eigen::MatrixXd::Zero(model.mixing.rows(), frames);
   for (Eigen::Index i = 0; i < k; ++i) {
@@ -132,8 +140,9 @@ Eigen::MatrixXd edit(const fastica_model& model, const Eigen::MatrixXd& c2_align
 
 }  // namespace
 
-synthesis_result synthesize(const avatar_clip& clip, const std::vector<int>& bones, const Eigen::MatrixXd& style,
-                            const joint_limits& database_limits, const synthesis_settings& s, double speed) {
+synthesis_result synthesize(const avatar_clip& clip, const std::vector<int>& bones,
+                            const Eigen::MatrixXd& style, const joint_limits& database_limits,
+                            const synthesis_settings& s, double speed) {
   if (clip.frames.size() < 2) throw std::invalid_argument("the clip needs at least 2 frames");
   if (bones.empty()) throw std::invalid_argument("no candidate joints");
   if (style.cols() < 2 || style.rows() < 1) throw std::invalid_argument("the style needs at least 2 samples");
@@ -165,7 +174,8 @@ synthesis_result synthesize(const avatar_clip& clip, const std::vector<int>& bon
         double& v = edited(row, f);
         if (v < limits.low[b][k] || v > limits.high[b][k]) ++r.limit_violations_before;
         if (s.apply_limits)
-          v = soft_limit(v, limits.seen_low[b][k], limits.seen_high[b][k], limits.low[b][k], limits.high[b][k]);
+          v = soft_limit(v, limits.seen_low[b][k], limits.seen_high[b][k], limits.low[b][k],
+                         limits.high[b][k]);
       }
     }
   }
@@ -178,7 +188,8 @@ synthesis_result synthesize(const avatar_clip& clip, const std::vector<int>& bon
     const int legs[2][4] = {{left_upper_leg, left_lower_leg, left_foot, left_toes},
                             {right_upper_leg, right_lower_leg, right_foot, right_toes}};
     std::array<std::vector<double>, 2> w;
-    for (int side = 0; side < 2; ++side) w[side] = contact_weights(contacts[side], clip.frame_time, s.contact_ramp_s);
+    for (int side = 0; side < 2; ++side)
+      w[side] = contact_weights(contacts[side], clip.frame_time, s.contact_ramp_s);
     for (int f = 0; f < frames; ++f) {
       avatar_frame& out = r.motion.frames[f];
       const avatar_frame& src = clip.frames[f];

@@ -29,15 +29,15 @@ bool parse_operation(const std::string& text, edit_operation& op);
 
 struct synthesis_settings {
   edit_operation operation = edit_operation::blend;
-  double alpha = 0.5;        // eq 23 blending weight (1 = the clip unchanged)
-  int components = 1;        // how many leading components are exchanged (c_1 and c_2)
-  double gain = 1.0;         // gain on the style component (amplitude modulation)
+  double alpha = 0.5;  // eq 23 blending weight (1 = the clip unchanged)
+  int components = 1;  // how many leading components are exchanged (c_1 and c_2)
+  double gain = 1.0;   // gain on the style component (amplitude modulation)
   fastica_settings ica{.max_reconstruction_error = 1.0};  // PCA keeps components to within 1 degree
-  bool apply_dof = true;      // locked DOF keep the source's value
-  bool apply_limits = true;   // soft joint limits
+  bool apply_dof = true;                                  // locked DOF keep the source's value
+  bool apply_limits = true;                               // soft joint limits
   bool keep_contacts = true;  // legs and hips follow the source while a foot is in contact
   contact_settings contacts{};
-  double contact_ramp_s = 0.4;   // fade in and out of the contact correction, seconds
+  double contact_ramp_s = 0.4;  // fade in and out of the contact correction, seconds
 };
 
 // Rotation-vector curves (degrees) of the given bones: 3 rows per bone, one column per frame.
@@ -60,11 +60,13 @@ struct synthesis_result {
 
 // The whole synthesis. style_curves: n_s x T_s curves (any units); limits: from the database
 // (include_clip(limits, clip) is applied inside). Throws std::invalid_argument on empty input.
-synthesis_result synthesize(const avatar_clip& clip, const std::vector<int>& bones, const Eigen::MatrixXd& style_curves,
-                            const joint_limits& limits, const synthesis_settings& settings, double speed = 1.0);
+synthesis_result synthesize(const avatar_clip& clip, const std::vector<int>& bones,
+                            const Eigen::MatrixXd& style_curves, const joint_limits& limits,
+                            const synthesis_settings& settings, double speed = 1.0);
 
 // Counts samples of clip outside the hard limits, on the given bones.
-int count_limit_violations(const avatar_clip& clip, const std::vector<int>& bones, const joint_limits& limits);
+int count_limit_violations(const avatar_clip& clip, const std::vector<int>& bones,
+                           const joint_limits& limits);
 
 // Contact correction weights per frame (0..1) for one side, from the source's contacts.
 std::vector<double> contact_weights(const std::vector<bool>& contact, double frame_time, double ramp_s);

@@ -86,21 +86,25 @@ TEST(SynthesizerBvh, RoundTripIsIdenticalWithinFloatPrecision) {
       EXPECT_LT((a.joints[j].offset - b.joints[j].offset).norm(), 1e-7);
     }
     for (size_t i = 0; i < a.values.size(); ++i)
-      ASSERT_NEAR(a.values[i], b.values[i], 1e-7 * std::max(1.0, std::abs(a.values[i]))) << path << " value " << i;
+      ASSERT_NEAR(a.values[i], b.values[i], 1e-7 * std::max(1.0, std::abs(a.values[i])))
+          << path << " value " << i;
     // And a third pass is byte-identical to the second.
     EXPECT_EQ(write_bvh(b), write_bvh(parse_bvh(write_bvh(b))));
   }
 }
 
 std::string tiny(const std::string& motion_part) {
-  return "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Yrotation Xrotation "
-         "Zrotation\n  JOINT Knee\n  {\n    OFFSET 0 -1 0\n    CHANNELS 1 Xrotation\n    End Site\n    {\n      "
+  return "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Yrotation "
+         "Xrotation "
+         "Zrotation\n  JOINT Knee\n  {\n    OFFSET 0 -1 0\n    CHANNELS 1 Xrotation\n    End Site\n    {\n   "
+         "   "
          "OFFSET 0 -1 0\n    }\n  }\n}\n" +
          motion_part;
 }
 
 TEST(SynthesizerBvh, AnyChannelCountAndOrder) {
-  const bvh_motion m = parse_bvh(tiny("MOTION\nFrames: 2\nFrame Time: 0.5\n0 1 0 90 0 0 45\n0 1 0 0 90 0 -45\n"));
+  const bvh_motion m =
+      parse_bvh(tiny("MOTION\nFrames: 2\nFrame Time: 0.5\n0 1 0 90 0 0 45\n0 1 0 0 90 0 -45\n"));
   EXPECT_EQ(m.channel_count, 7);
   EXPECT_NEAR(m.frame_time, 0.5, 0.0);
   const quat r = bvh_local_rotation(m, 0, 0);

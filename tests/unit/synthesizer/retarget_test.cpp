@@ -18,10 +18,11 @@ TEST(SynthesizerRetarget, PicksTheNameMapOfEachSkeleton) {
 }
 
 TEST(SynthesizerRetarget, FirstFrameStandsUprightFacingPlusZOnTheFloor) {
-  for (const std::string& path : {bandai("kick_normal_001"), bandai("walk_happy_002"), cmu("02_01"), cmu("131_01")}) {
+  for (const std::string& path :
+       {bandai("kick_normal_001"), bandai("walk_happy_002"), cmu("02_01"), cmu("131_01")}) {
     const avatar_clip& clip = testing::retargeted(path);
     const auto p = avatar_positions(clip.frames[0]);
-    EXPECT_GT(p[head].y(), 1.3) << path;                          // head above the chest
+    EXPECT_GT(p[head].y(), 1.3) << path;  // head above the chest
     EXPECT_GT(p[head].y(), p[chest].y()) << path;
     EXPECT_GT(p[left_upper_leg].x(), p[right_upper_leg].x()) << path;  // left is +X when facing +Z
     EXPECT_NEAR(p[hips].x(), 0.0, 1e-9) << path;
@@ -52,7 +53,8 @@ TEST(SynthesizerRetarget, AvatarBvhRetargetsToItself) {
 
 TEST(SynthesizerRetarget, UnknownSkeletonNamesTheMissingJoints) {
   const bvh_motion m = parse_bvh(
-      "HIERARCHY\nROOT Pelvis\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n End Site\n {\n  OFFSET 0 1 "
+      "HIERARCHY\nROOT Pelvis\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n End Site\n {\n  "
+      "OFFSET 0 1 "
       "0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n");
   try {
     retarget(m);

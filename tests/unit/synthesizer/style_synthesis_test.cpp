@@ -14,8 +14,8 @@ const std::vector<int> right_leg{right_upper_leg, right_lower_leg, right_foot, r
 
 joint_limits database_limits() {
   std::vector<const avatar_clip*> clips;
-  for (const char* take : {"kick_normal_001", "punch_normal_001", "walk_normal_001", "walk_happy_002",
-                           "walk_angry_001"})
+  for (const char* take :
+       {"kick_normal_001", "punch_normal_001", "walk_normal_001", "walk_happy_002", "walk_angry_001"})
     clips.push_back(&retargeted(bandai(take)));
   return limits_from_clips(clips);
 }
@@ -28,12 +28,14 @@ TEST(SynthesizerStyle, AlphaOneWithAllComponentsReconstructsTheClip) {
     s.alpha = 1.0;
     s.ica.max_reconstruction_error = 0.0;  // all components
     s.components = 12;
-    const synthesis_result r = synthesize(clip, right_leg, joint_curves(style, right_leg), database_limits(), s);
+    const synthesis_result r =
+        synthesize(clip, right_leg, joint_curves(style, right_leg), database_limits(), s);
     EXPECT_EQ(r.clip_model.components(), 12);
     EXPECT_LT(max_rotation_difference_deg(clip, r.motion), 1e-6) << take;
     // Truncated PCA too: what was removed is added back.
     s.ica.max_reconstruction_error = 3.0;
-    const synthesis_result t = synthesize(clip, right_leg, joint_curves(style, right_leg), database_limits(), s);
+    const synthesis_result t =
+        synthesize(clip, right_leg, joint_curves(style, right_leg), database_limits(), s);
     EXPECT_LT(t.clip_model.components(), 12);
     EXPECT_LT(max_rotation_difference_deg(clip, t.motion), 1e-6) << take;
   }
@@ -45,11 +47,13 @@ TEST(SynthesizerStyle, BlendingChangesTheMappedJointsOnly) {
   synthesis_settings s;
   s.alpha = 0.25;
   s.keep_contacts = false;
-  const synthesis_result r = synthesize(kick, right_leg, joint_curves(style, right_leg), database_limits(), s);
+  const synthesis_result r =
+      synthesize(kick, right_leg, joint_curves(style, right_leg), database_limits(), s);
   double moved = 0.0, other = 0.0;
   for (size_t f = 0; f < kick.frames.size(); ++f)
     for (int b = 0; b < bone_count; ++b) {
-      const double d = rotation_distance(kick.frames[f].rotation[b], r.motion.frames[f].rotation[b]) * deg_per_rad;
+      const double d =
+          rotation_distance(kick.frames[f].rotation[b], r.motion.frames[f].rotation[b]) * deg_per_rad;
       (std::find(right_leg.begin(), right_leg.end(), b) != right_leg.end() ? moved : other) =
           std::max(std::find(right_leg.begin(), right_leg.end(), b) != right_leg.end() ? moved : other, d);
     }
@@ -90,12 +94,13 @@ TEST_P(SynthesizerStyleMetrics, LimitsBonesJerkAndFootSliding) {
   EXPECT_GT(max_rotation_difference_deg(clip, r.motion), 2.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(SharedClips, SynthesizerStyleMetrics,
-                         ::testing::Values(metric_case{"kick_normal_001", "walk_angry_001", 0.5, "rightLeg"},
-                                           metric_case{"walk_happy_002", "walk_angry_001", 0.0, "rightLeg"},
-                                           metric_case{"walk_normal_001", "walk_tired_002", 0.25, "leftLeg"},
-                                           metric_case{"punch_normal_001", "kick_normal_001", 0.75, "rightArm"},
-                                           metric_case{"kick_normal_001", "punch_normal_002", 0.25, "torsoHead"}));
+INSTANTIATE_TEST_SUITE_P(
+    SharedClips, SynthesizerStyleMetrics,
+    ::testing::Values(metric_case{"kick_normal_001", "walk_angry_001", 0.5, "rightLeg"},
+                      metric_case{"walk_happy_002", "walk_angry_001", 0.0, "rightLeg"},
+                      metric_case{"walk_normal_001", "walk_tired_002", 0.25, "leftLeg"},
+                      metric_case{"punch_normal_001", "kick_normal_001", 0.75, "rightArm"},
+                      metric_case{"kick_normal_001", "punch_normal_002", 0.25, "torsoHead"}));
 
 TEST(SynthesizerStyle, LimitsWouldBeCrossedWithoutPostProcessing) {
   const avatar_clip& clip = retargeted(bandai("walk_happy_002"));
@@ -106,18 +111,21 @@ TEST(SynthesizerStyle, LimitsWouldBeCrossedWithoutPostProcessing) {
   s.apply_limits = false;
   s.apply_dof = false;
   s.keep_contacts = false;
-  const synthesis_result r = synthesize(clip, right_leg, joint_curves(style, right_leg), database_limits(), s);
+  const synthesis_result r =
+      synthesize(clip, right_leg, joint_curves(style, right_leg), database_limits(), s);
   EXPECT_GT(r.limit_violations_before, 0);
   EXPECT_GT(r.limit_violations, 0);
   s.apply_limits = s.apply_dof = true;
-  EXPECT_EQ(synthesize(clip, right_leg, joint_curves(style, right_leg), database_limits(), s).limit_violations, 0);
+  EXPECT_EQ(
+      synthesize(clip, right_leg, joint_curves(style, right_leg), database_limits(), s).limit_violations, 0);
 }
 
 TEST(SynthesizerStyle, TimeAlignmentStretchesAndSpeedPlaysFaster) {
   Eigen::MatrixXd c(1, 5);
   c << 0, 1, 2, 3, 4;
   const Eigen::MatrixXd stretched = align_in_time(c, 9);
-  for (int i : {0, 2, 3, 4, 5, 6, 8}) EXPECT_NEAR(stretched(0, i), 0.5 * i, 1e-12);  // Catmull-Rom is exact on lines
+  for (int i : {0, 2, 3, 4, 5, 6, 8})
+    EXPECT_NEAR(stretched(0, i), 0.5 * i, 1e-12);  // Catmull-Rom is exact on lines
   const Eigen::MatrixXd fast = align_in_time(c, 9, 2.0);
   EXPECT_NEAR(fast(0, 2), 2.0, 1e-12);
   EXPECT_NEAR(fast(0, 8), 4.0, 1e-12);  // ended early and holds

@@ -1,0 +1,1 @@
+marionette_add_fuzzer(marionette_synthesizer_bvh_fuzz SOURCES bvh_fuzz.cpp LIBS marionette::synthesizer_core)

@@ -28,3 +28,13 @@ add_executable(marionette cli/main.cpp cli/commands.cpp)
 target_link_libraries(marionette PRIVATE marionette::server CLI11::CLI11)
 # Stage modules resolve nothing from the host, but keep its symbols out of their way.
 set_target_properties(marionette PROPERTIES ENABLE_EXPORTS OFF)
+
+# The tools run the plugins' own cores (the same code as the stages), when they are built.
+foreach(part fusion recognizer synthesizer sensor)
+  if(TARGET marionette::${part}_core)
+    string(TOUPPER ${part} upper)
+    target_sources(marionette PRIVATE cli/${part}_tools.cpp)
+    target_link_libraries(marionette PRIVATE marionette::${part}_core)
+    target_compile_definitions(marionette PRIVATE MARIONETTE_HAVE_${upper})
+  endif()
+endforeach()

@@ -342,9 +342,11 @@ typedef struct mar_http_responder {
 } mar_http_responder;
 
 typedef struct mar_rest_route {
-  const char* method;  /* "GET", "POST", "PUT", "DELETE" */
-  const char* pattern; /* e.g. "/api/templates/{name}" */
-  int mutating;        /* nonzero: needs the API token when one is configured */
+  const char* method;   /* "GET", "POST", "PUT", "DELETE" */
+  const char* pattern;  /* e.g. "/api/templates/{name}" */
+  int mutating;         /* nonzero: needs the API token when one is configured */
+  const char* consumes; /* media type a request body must have, e.g. "application/json";
+                           NULL or "" = any (the host answers 415 for another) */
 } mar_rest_route;
 
 typedef struct mar_rest_extension {

@@ -169,10 +169,12 @@ class rest_service {
  public:
   using handler = std::function<http_response(const http_request&)>;
 
-  void add(std::string method, std::string pattern, bool mutating, handler fn) {
-    entries_.push_back({std::move(method), std::move(pattern), mutating, std::move(fn)});
+  // `consumes`: the media type a request body must have ("" = any); others get a 415.
+  void add(std::string method, std::string pattern, bool mutating, handler fn, std::string consumes = "") {
+    entries_.push_back({std::move(method), std::move(pattern), mutating, std::move(fn), std::move(consumes)});
     routes_.clear();
-    for (const auto& e : entries_) routes_.push_back({e.method.c_str(), e.pattern.c_str(), e.mutating ? 1 : 0});
+    for (const auto& e : entries_)
+      routes_.push_back({e.method.c_str(), e.pattern.c_str(), e.mutating ? 1 : 0, e.consumes.c_str()});
     extension_.route_count = static_cast<uint32_t>(routes_.size());
     extension_.routes = routes_.data();
   }
@@ -204,6 +206,7 @@ class rest_service {
     std::string method, pattern;
     bool mutating;
     handler fn;
+    std::string consumes;
   };
   std::vector<entry> entries_;
   std::vector<mar_rest_route> routes_;

@@ -1,29 +1,28 @@
 #include "cli/commands.hpp"
 
-#include <functional>
 #include <iostream>
-#include <vector>
 
 namespace marionette::cli {
 
-namespace {
-struct tool {
-  CLI::App* command;
-  std::function<int()> run;
-};
-std::vector<tool>& tools() {
-  static std::vector<tool> all;
-  return all;
-}
-}  // namespace
-
-void add_tool_commands(CLI::App& app) {
+void add_tool_commands(CLI::App& app, tool_list& tools) {
+#ifdef MARIONETTE_HAVE_FUSION
+  add_fusion_tools(app, tools);
+#endif
+#ifdef MARIONETTE_HAVE_RECOGNIZER
+  add_recognizer_tools(app, tools);
+#endif
+#ifdef MARIONETTE_HAVE_SYNTHESIZER
+  add_synthesizer_tools(app, tools);
+#endif
+#ifdef MARIONETTE_HAVE_SENSOR
+  add_sensor_tools(app, tools);
+#endif
   (void)app;
-  // Tool commands register here as their plugins land.
+  (void)tools;
 }
 
-int run_tool_command(CLI::App&) {
-  for (const auto& t : tools())
+int run_tool_command(const tool_list& tools) {
+  for (const auto& t : tools)
     if (t.command->parsed()) return t.run();
   std::cerr << "marionette: no command given (see --help)\n";
   return 2;

@@ -25,7 +25,8 @@ int main(int argc, char** argv) {
   cmd->add_option("--data-dir", data_dir, "Where templates, mappings and clips are kept");
   cmd->add_option("--plugin-dir", plugin_dirs, "Extra plugin directory (searched before the config's)");
 
-  marionette::cli::add_tool_commands(app);
+  marionette::cli::tool_list tools;
+  marionette::cli::add_tool_commands(app, tools);
 
   try {
     app.parse(argc, argv);
@@ -41,5 +42,5 @@ int main(int argc, char** argv) {
     for (const auto& d : plugin_dirs) serve.plugin_dirs.emplace_back(d);
     return marionette::daemon::serve(serve);
   }
-  return marionette::cli::run_tool_command(app);
+  return marionette::cli::run_tool_command(tools);
 }

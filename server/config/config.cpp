@@ -40,7 +40,8 @@ const char* const schema_text = R"json({
             "read_message_max": {"type": "integer", "minimum": 125, "maximum": 16777216, "default": 65536},
             "stall_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 5},
             "queue_limit": {"type": "integer", "minimum": 1, "maximum": 65536, "default": 256},
-            "idle_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 30}
+            "idle_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 30},
+            "send_buffer": {"type": "integer", "minimum": 4096, "maximum": 67108864, "default": 262144}
           }
         }
       }
@@ -125,6 +126,7 @@ daemon_config parse(const json& document, const std::filesystem::path& file) {
   cfg.server.websocket.stall_timeout = ws["stall_timeout"].get<double>();
   cfg.server.websocket.queue_limit = ws["queue_limit"].get<uint32_t>();
   cfg.server.websocket.idle_timeout = ws["idle_timeout"].get<double>();
+  cfg.server.websocket.send_buffer = ws["send_buffer"].get<uint32_t>();
 
   for (const auto& dir : doc["plugin_dirs"]) cfg.plugin_dirs.emplace_back(dir.get<std::string>());
 

@@ -48,7 +48,7 @@ void add_stage_routes(pipeline::pipeline& p, http::route_table& routes) {
         continue;
       }
       pipeline::pipeline* pl = &p;
-      routes.add(route.method, route.pattern, route.mutating != 0, "",
+      routes.add(route.method, route.pattern, route.mutating != 0, route.consumes ? route.consumes : "",
                  [pl, slot, ext, i](const http::request_context& ctx, http::responder respond) {
                    const bool queued = pl->post([slot, ext, i, ctx, respond] {
                      const http::request& req = *ctx.req;

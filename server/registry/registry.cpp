@@ -57,9 +57,14 @@ registry::~registry() {
   }
 }
 
-module_record& registry::adopt(module_record record) {
-  modules_.push_back(std::make_unique<module_record>(std::move(record)));
-  module_record& m = *modules_.back();
+module_record& registry::create_record(std::string origin) {
+  // Records live at a stable address from the start: stage types point at their module.
+  modules_.push_back(std::make_unique<module_record>());
+  modules_.back()->origin = std::move(origin);
+  return *modules_.back();
+}
+
+const module_record& registry::report(const module_record& m) const {
   if (m.status == module_status::ok) {
     spdlog::info("plugin {} {} from {}: {} stage(s)", m.name, m.version, m.origin, m.stage_ids.size());
   } else {
@@ -128,13 +133,12 @@ void registry::read_factory(module_record& m) {
 }
 
 const module_record& registry::load(const std::filesystem::path& file) {
-  module_record m;
-  m.origin = file.string();
+  module_record& m = create_record(file.string());
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
     m.status = module_status::not_found;
     m.reason = "no such file";
-    return adopt(std::move(m));
+    return report(m);
   }
   // RTLD_LOCAL keeps each module's symbols to itself; RTLD_NOW reports missing symbols here.
   m.handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
@@ -142,45 +146,43 @@ const module_record& registry::load(const std::filesystem::path& file) {
     m.status = module_status::load_failed;
     const char* why = ::dlerror();
     m.reason = why ? why : "dlopen failed";
-    return adopt(std::move(m));
+    return report(m);
   }
   m.entry = static_cast<const mar_plugin_entry*>(::dlsym(m.handle, MARIONETTE_ENTRY_SYMBOL));
   if (!m.entry) {
     m.status = module_status::missing_entry;
     m.reason = fmt::format("the module does not export {}", MARIONETTE_ENTRY_SYMBOL);
-    return adopt(std::move(m));
+    return report(m);
   }
   if (m.entry->struct_size < offsetof(mar_plugin_entry, get_factory) + sizeof(m.entry->get_factory)) {
     m.status = module_status::incompatible_abi;
     m.reason = fmt::format("entry struct_size {} is too small", m.entry->struct_size);
-    return adopt(std::move(m));
+    return report(m);
   }
   read_factory(m);
-  return adopt(std::move(m));
+  return report(m);
 }
 
 const module_record& registry::add_static(const mar_plugin_entry* entry, std::string_view origin) {
-  module_record m;
-  m.origin = fmt::format("static:{}", origin);
+  module_record& m = create_record(fmt::format("static:{}", origin));
   m.entry = entry;
   if (!entry) {
     m.status = module_status::missing_entry;
     m.reason = "null entry";
-    return adopt(std::move(m));
+    return report(m);
   }
   read_factory(m);
-  return adopt(std::move(m));
+  return report(m);
 }
 
 void registry::scan(const std::vector<std::filesystem::path>& dirs) {
   for (const auto& dir : dirs) {
     std::error_code ec;
     if (!std::filesystem::is_directory(dir, ec)) {
-      module_record m;
-      m.origin = dir.string();
+      module_record& m = create_record(dir.string());
       m.status = module_status::not_found;
       m.reason = "plugin directory does not exist";
-      adopt(std::move(m));
+      report(m);
       continue;
     }
     std::vector<std::filesystem::path> files;

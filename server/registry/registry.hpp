@@ -94,7 +94,8 @@ class registry {
   nlohmann::json to_json() const;
 
  private:
-  module_record& adopt(module_record record);
+  module_record& create_record(std::string origin);
+  const module_record& report(const module_record& m) const;
   void read_factory(module_record& record);
 
   std::vector<std::unique_ptr<module_record>> modules_;

@@ -29,6 +29,10 @@ void session::run(http::request req) {
   const auto& s = hub_.settings();
   // The WebSocket layer keeps its own timers; the TCP stream's would cut a quiet client.
   beast::get_lowest_layer(ws_).expires_never();
+  beast::error_code ignored;
+  beast::get_lowest_layer(ws_).socket().set_option(
+      boost::asio::socket_base::send_buffer_size(static_cast<int>(s.send_buffer)), ignored);
+  beast::get_lowest_layer(ws_).socket().set_option(boost::asio::ip::tcp::no_delay(true), ignored);
   websocket::stream_base::timeout timeouts{};
   timeouts.handshake_timeout = std::chrono::seconds(10);
   timeouts.idle_timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(

@@ -1,1 +1,24 @@
-# Test-only stage plugins (never shipped in plugins/).
+# Test-only stage plugins (never shipped in plugins/): a working module with known behaviour and
+# deliberately broken ones for the registry's statuses.
+add_library(marionette_test_stages_core STATIC test_stages.cpp)
+add_library(marionette::test_stages_core ALIAS marionette_test_stages_core)
+target_include_directories(marionette_test_stages_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(marionette_test_stages_core PUBLIC marionette::api Threads::Threads)
+
+add_library(marionette_test_stages MODULE test_stages_module.cpp)
+target_link_libraries(marionette_test_stages PRIVATE marionette_test_stages_core)
+set_target_properties(marionette_test_stages PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/plugins)
+
+set(broken_kinds no_entry newer_minor other_major init_fails no_factory bad_schema)
+set(kind 0)
+foreach(name ${broken_kinds})
+  add_library(broken_${name} MODULE broken_modules.cpp)
+  target_link_libraries(broken_${name} PRIVATE marionette::api)
+  target_compile_definitions(broken_${name} PRIVATE BROKEN_KIND=${kind})
+  set_target_properties(broken_${name} PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/broken-plugins)
+  list(APPEND broken_targets broken_${name})
+  math(EXPR kind "${kind} + 1")
+endforeach()
+add_custom_target(marionette_test_plugins DEPENDS marionette_test_stages ${broken_targets})

@@ -1,0 +1,3 @@
+#include "test_stages.hpp"
+
+MARIONETTE_EXPORT_PLUGIN(test_stages_entry)

@@ -7,4 +7,5 @@ marionette_add_test(marionette_sensor_tests
     serial_source_test.cpp
     replay_source_test.cpp
     simulate_test.cpp
+    plugin_entry_test.cpp
   LIBS marionette::sensor_core util)

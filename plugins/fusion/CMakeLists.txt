@@ -18,6 +18,8 @@ add_library(marionette_fusion_core STATIC
 add_library(marionette::fusion_core ALIAS marionette_fusion_core)
 target_include_directories(marionette_fusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(marionette_fusion_core PUBLIC marionette::api nlohmann_json::nlohmann_json fmt::fmt)
+# The module exports only its entry symbol, not the core's functions.
+set_target_properties(marionette_fusion_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 
 marionette_add_plugin(marionette_fusion SOURCES module.cpp LIBS marionette::fusion_core)
 

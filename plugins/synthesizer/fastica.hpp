@@ -22,7 +22,7 @@ struct fastica_settings {
   double min_variance_fraction = 0.0;
   int max_components = 0;   // 0 = no cap
   double alpha = 1.0;       // logcosh contrast: G(u) = log cosh(alpha u) / alpha
-  double tolerance = 1e-6;  // stop when max |1 - |<w_new, w_old>|| is below this
+  double tolerance = 1e-4;  // stop when max |1 - |<w_new, w_old>|| is below this (the usual default)
   int max_iterations = 200;
   std::uint64_t seed = 20150214;         // start matrix
   double degenerate_eigenvalue = 1e-10;  // relative to the largest; such directions are dropped

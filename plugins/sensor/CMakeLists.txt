@@ -33,3 +33,6 @@ target_link_libraries(marionette_sensor_core PUBLIC
   marionette::sensor_formats Boost::headers Eigen3::Eigen Threads::Threads)
 
 marionette_add_plugin(marionette_sensor SOURCES module.cpp LIBS marionette::sensor_core)
+# The module exports only its entry symbol; keep the static code it links hidden too.
+set_target_properties(marionette_sensor_formats marionette_sensor_core PROPERTIES
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

@@ -38,6 +38,9 @@ class csv_parser final : public sample_parser {
   void finish(double host_t, sample_receiver& out) override;
   void reset() override;
 
+  // Bytes held for an unfinished line; never more than max_line + 1.
+  std::size_t buffered() const { return lines_.buffered(); }
+
   // Parses one line without its newline (exposed for tests and the replay of whole files).
   void parse_line(std::string_view line, double host_t, sample_receiver& out);
 

@@ -21,6 +21,9 @@ class json_parser final : public sample_parser {
   void finish(double host_t, sample_receiver& out) override;
   void reset() override;
 
+  // Bytes held for an unfinished line; never more than max_line + 1.
+  std::size_t buffered() const { return lines_.buffered(); }
+
   void parse_line(std::string_view line, double host_t, sample_receiver& out);
 
  private:

@@ -19,7 +19,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   settings.max_line = 512;
   json_parser parser(settings);
   fuzzing::checking_receiver out;
-  for (std::size_t i = 0; i < input.size(); i += chunk) parser.feed(input.substr(i, chunk), 1.0, out);
+  for (std::size_t i = 0; i < input.size(); i += chunk) {
+    parser.feed(input.substr(i, chunk), 1.0, out);
+    fuzzing::require(parser.buffered() <= settings.max_line + 1);
+  }
   parser.finish(1.0, out);
 
   std::string text;
@@ -31,7 +34,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   fuzzing::require(back.samples.size() == out.samples.size());
   for (std::size_t i = 0; i < out.samples.size(); ++i) {
     const mar_imu_sample &a = out.samples[i], &b = back.samples[i];
-    fuzzing::require(a.t == b.t && a.buttons == b.buttons && a.flags == b.flags);
+    // A host-time sample is written with its time, which reads back as sensor time.
+    fuzzing::require(a.t == b.t && a.buttons == b.buttons && (a.flags & ~MAR_IMU_HOST_TIME) == b.flags);
     for (int k = 0; k < 3; ++k) fuzzing::require(a.gyro[k] == b.gyro[k] && a.accel[k] == b.accel[k]);
   }
   return 0;

@@ -93,7 +93,8 @@ TEST(SensorCsv, SecondsMicrosecondsNanoteslaAndSequence) {
 }
 
 TEST(SensorCsv, MilliGAndMilliGauss) {
-  const auto out = parse("t,gx,gy,gz,ax_mg,ay_mg,az_mg,mx_mgauss,my_mgauss,mz_mgauss\n0,0,0,0,-500,0,1000,200,0,-400\n");
+  const auto out =
+      parse("t,gx,gy,gz,ax_mg,ay_mg,az_mg,mx_mgauss,my_mgauss,mz_mgauss\n0,0,0,0,-500,0,1000,200,0,-400\n");
   ASSERT_EQ(out.samples.size(), 1u);
   EXPECT_DOUBLE_EQ(out.samples[0].accel[0], -0.5 * 9.80665);
   EXPECT_DOUBLE_EQ(out.samples[0].accel[2], 9.80665);
@@ -213,7 +214,10 @@ TEST(SensorCsv, GarbageForeverKeepsTheBufferBounded) {
   csv_parser parser(settings);
   collecting_receiver out;
   const std::string junk(1000, 'z');  // no newline, ever
-  for (int i = 0; i < 10000; ++i) parser.feed(junk, 1.0, out);
+  for (int i = 0; i < 10000; ++i) {
+    parser.feed(junk, 1.0, out);
+    ASSERT_LE(parser.buffered(), settings.max_line + 1);
+  }
   EXPECT_EQ(out.drops.at("overlong_line"), 1u);
   parser.feed("\n1,0,0,0,0,0,9.8\n", 1.0, out);
   EXPECT_EQ(out.samples.size(), 1u);  // recovers at the next newline

@@ -17,15 +17,18 @@ tcp_source::tcp_source(sdk::host_ref host, const nlohmann::json& params)
       connect_(params.value("connect", std::string())),
       reconnect_min_(params.value("reconnect_min_s", 0.1)),
       reconnect_max_(params.value("reconnect_max_s", 5.0)),
+      timeout_(params.value("timeout_s", 5.0)),
       acceptor_(io_.context()),
       socket_(io_.context()),
       timer_(io_.context()),
+      idle_timer_(io_.context()),
       parser_(new_parser()) {
   if (listen_.empty() == connect_.empty())
     throw sdk::bad_params("listen: give exactly one of \"listen\" or \"connect\"");
   host_port::parse(listen_.empty() ? connect_ : listen_, listen_.empty() ? "connect" : "listen");
   if (!(reconnect_min_ > 0.0)) throw sdk::bad_params("reconnect_min_s: must be > 0");
   if (reconnect_max_ < reconnect_min_) throw sdk::bad_params("reconnect_max_s: must be >= reconnect_min_s");
+  if (!(timeout_ >= 0.0)) throw sdk::bad_params("timeout_s: must be >= 0");
 }
 
 tcp_source::~tcp_source() { io_.stop(); }
@@ -115,6 +118,20 @@ void tcp_source::begin_session(tcp::socket socket) {
   parser_->reset();
   set_connected(true);
   do_read(++session_);
+  arm_idle_timer(session_);
+}
+
+// Restarted by every read; when it fires, the connection has been silent for timeout_s.
+void tcp_source::arm_idle_timer(uint64_t session) {
+  if (timeout_ <= 0.0) return;
+  idle_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(timeout_)));
+  idle_timer_.async_wait([this, session](boost::system::error_code ec) {
+    if (ec || session != session_) return;
+    host().count("timeouts");
+    host().warn("no data from the sensor for " + std::to_string(timeout_) + " s; closing the connection");
+    end_session(session);
+  });
 }
 
 void tcp_source::do_read(uint64_t session) {
@@ -134,6 +151,7 @@ void tcp_source::end_session(uint64_t session) {
   boost::system::error_code ignored;
   socket_.shutdown(tcp::socket::shutdown_both, ignored);
   socket_.close(ignored);
+  idle_timer_.cancel();
   ++session_;
   set_connected(false);
   if (!connect_.empty()) schedule_reconnect();

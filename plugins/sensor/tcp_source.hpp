@@ -14,8 +14,9 @@
 namespace marionette::sensor {
 
 // One sensor at a time: in listen mode a new connection replaces the current one (a sensor that
-// lost Wi-Fi reconnects before the old socket times out). All socket work runs on the stage's
-// I/O thread; start/stop on the main thread.
+// lost Wi-Fi reconnects before the old socket times out). A connection silent for timeout_s is
+// closed (counted in "timeouts"); in connect mode the stage then reconnects. All socket work runs on the
+// stage's I/O thread; start/stop on the main thread.
 class tcp_source final : public source_stage {
  public:
   static constexpr sdk::stage_info info{
@@ -26,6 +27,7 @@ class tcp_source final : public source_stage {
       R"({"type": "object", "additionalProperties": false, "properties": {)"
       R"("listen": {"type": "string", "default": "", "description": "host:port to accept a sensor on"},)"
       R"("connect": {"type": "string", "default": "", "description": "host:port of a sensor's server to connect to"},)"
+      R"("timeout_s": {"type": "number", "minimum": 0, "default": 5, "description": "close a connection silent for this long, s; 0 = never"},)"
       R"("reconnect_min_s": {"type": "number", "exclusiveMinimum": 0, "default": 0.1, "description": "first reconnect delay, s"},)"
       R"("reconnect_max_s": {"type": "number", "exclusiveMinimum": 0, "default": 5, "description": "reconnect delay cap, s; the delay doubles up to it"},)" MARIONETTE_SENSOR_COMMON_PROPERTIES
       "}}",
@@ -47,19 +49,22 @@ class tcp_source final : public source_stage {
   void schedule_reconnect();
   void begin_session(boost::asio::ip::tcp::socket socket);
   void do_read(uint64_t session);
+  void arm_idle_timer(uint64_t session);
   void end_session(uint64_t session);
 
   std::string listen_;
   std::string connect_;
   double reconnect_min_;
   double reconnect_max_;
+  double timeout_;
   double backoff_ = 0.0;
   std::atomic<uint16_t> local_port_{0};
 
   io_thread io_;
   boost::asio::ip::tcp::acceptor acceptor_;
   boost::asio::ip::tcp::socket socket_;
-  boost::asio::steady_timer timer_;
+  boost::asio::steady_timer timer_;       // reconnect backoff
+  boost::asio::steady_timer idle_timer_;  // closes a silent connection (a board that lost Wi-Fi)
   uint64_t session_ = 0;  // bumped per connection, so stale handlers of a replaced one are ignored
   std::unique_ptr<sample_parser> parser_;
   std::array<char, 4096> buffer_{};

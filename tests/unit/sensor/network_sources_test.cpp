@@ -137,6 +137,23 @@ TEST(SensorTcp, ConnectReconnectsWithBackoff) {
   for (std::size_t i = 0; i < samples.size(); ++i) EXPECT_EQ(samples[i].seq, i);
 }
 
+TEST(SensorTcp, SilentConnectionIsClosedAfterTheTimeout) {
+  test_host host;
+  stage_handle stage(host, "sensor.tcp", {{"listen", "127.0.0.1:0"}, {"timeout_s", 0.2}});
+  ASSERT_EQ(stage.start(), MAR_OK) << stage.error().message;
+  asio::io_context io;
+  tcp::socket client = connect_to(io, stage.object<tcp_source>().local_port());
+  ASSERT_TRUE(host.wait_for([&] { return host.gauge("connected") == 1.0; }));
+  asio::write(client, asio::buffer(csv_lines(1, 3)));
+  ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == 3; }));
+  ASSERT_TRUE(host.wait_for([&] { return host.counter("timeouts") == 1; }));  // then silence
+  EXPECT_EQ(host.gauge("connected"), 0.0);
+  char byte;
+  boost::system::error_code ec;
+  client.read_some(asio::buffer(&byte, 1), ec);  // the stage closed its end
+  EXPECT_EQ(ec, asio::error::eof);
+}
+
 TEST(SensorTcp, BadParamsNameTheField) {
   test_host host;
   {

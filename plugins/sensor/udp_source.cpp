@@ -28,7 +28,6 @@ void udp_source::start() {
   const udp::endpoint endpoint =
       resolver.resolve(hp.host, std::to_string(hp.port), udp::resolver::passive).begin()->endpoint();
   socket_.open(endpoint.protocol());
-  socket_.set_option(udp::socket::reuse_address(true));
   socket_.bind(endpoint);
   local_port_ = socket_.local_endpoint().port();
   host().info("receiving sensor datagrams on " + endpoint.address().to_string() + ":" +

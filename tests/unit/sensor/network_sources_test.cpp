@@ -206,6 +206,17 @@ TEST(SensorUdp, DatagramsOfLines) {
   EXPECT_TRUE(host.wait_for([&] { return host.gauge("connected") == 0.0; }));  // quiet for timeout_s
 }
 
+TEST(SensorUdp, PortInUseFailsStart) {
+  asio::io_context io;
+  udp::socket taken(io, udp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
+  test_host host;
+  stage_handle stage(host, "sensor.udp",
+                     {{"listen", "127.0.0.1:" + std::to_string(taken.local_endpoint().port())}});
+  ASSERT_TRUE(stage.created());
+  EXPECT_EQ(stage.start(), MAR_ERROR);
+  EXPECT_NE(std::string(stage.error().message).find("in use"), std::string::npos) << stage.error().message;
+}
+
 TEST(SensorUdp, BinaryFramesWithSequenceGaps) {
   test_host host;
   stage_handle stage(host, "sensor.udp", {{"listen", "127.0.0.1:0"}, {"format", "binary"}});

@@ -1,0 +1,192 @@
+// The viewer against the real daemon playing the demo (see ./run): loading, the stream, the
+// rendered scene, gesture events, authoring over REST, reconnection after a restart, frame rate.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+import { start_daemon, stop_daemon } from './daemon.mjs';
+
+const base = process.env.MARIONETTE_URL;
+const port = Number(base.split(':').pop());
+const shots = process.env.MARIONETTE_SCREENSHOTS;
+const rest = async (p, init) => {
+  const r = await fetch(base + p, init);
+  assert.ok(r.ok, `${p}: ${r.status}`);
+  return r.json();
+};
+
+let context, page;
+const console_errors = [];
+
+before(async () => {
+  context = await chromium.launchPersistentContext(process.env.MARIONETTE_PROFILE_DIR, {
+    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+    headless: true,
+    viewport: { width: 1280, height: 760 },
+    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+      '--disable-sync', '--no-first-run'],
+  });
+  page = context.pages()[0] || (await context.newPage());
+  page.on('console', (m) => { if (m.type() === 'error') console_errors.push(m.text()); });
+  page.on('pageerror', (e) => console_errors.push(`uncaught: ${e.message}`));
+  // the demo seeds its templates and mappings; the software renderer wants the cheap scene
+  await page.goto(`${base}/?quality=low`);
+});
+
+after(async () => {
+  if (context) await context.close();
+});
+
+async function shot(name) {
+  if (!shots) return;
+  fs.mkdirSync(shots, { recursive: true });
+  await page.screenshot({ path: path.join(shots, `${name}.png`) });
+}
+
+// Fraction of the scene's pixels that differ from the background colour, and the number of
+// distinct colours, read from a screenshot of the canvas decoded by the page itself.
+async function scene_pixels() {
+  const png = await page.locator('#scene').screenshot();
+  return page.evaluate(async (b64) => {
+    const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
+    const c = new OffscreenCanvas(img.width, img.height);
+    const ctx = c.getContext('2d');
+    ctx.drawImage(img, 0, 0);
+    const d = ctx.getImageData(0, 0, img.width, img.height).data;
+    const bg = [d[0], d[1], d[2]];  // top-left corner: the sky
+    let differ = 0;
+    const colours = new Set();
+    for (let i = 0; i < d.length; i += 4 * 7) {
+      if (Math.abs(d[i] - bg[0]) + Math.abs(d[i + 1] - bg[1]) + Math.abs(d[i + 2] - bg[2]) > 30) differ += 1;
+      colours.add((d[i] >> 3) * 1024 + (d[i + 1] >> 3) * 32 + (d[i + 2] >> 3));
+    }
+    return { differ: differ / (d.length / (4 * 7)), colours: colours.size, data: b64.length };
+  }, png.toString('base64'));
+}
+
+test('the page loads with no console errors', async () => {
+  await page.waitForFunction(() => window.marionette && window.marionette.connected, null, { timeout: 15000 });
+  await page.waitForFunction(() => window.marionette.rendered > 5, null, { timeout: 15000 });
+  assert.equal(await page.title(), 'Marionette');
+  assert.deepEqual(console_errors, []);
+});
+
+test('it connects, frames increase and the scene is drawn', async () => {
+  assert.equal(await page.locator('#conn-state').textContent(), 'connected');
+  const f0 = await page.evaluate(() => window.marionette.frames);
+  await page.waitForTimeout(1500);
+  const m = await page.evaluate(() => ({ frames: window.marionette.frames, pose: window.marionette.lastPose,
+    bones: window.marionette.skeleton.bones.length }));
+  assert.ok(m.frames > f0 + 20, `frames ${f0} -> ${m.frames}`);
+  assert.equal(m.pose.type, 'pose');
+  assert.ok(Object.keys(m.pose.q).length >= 15, 'pose carries the bones');
+  assert.equal(m.bones, 19);
+  const a = await scene_pixels();
+  // floor, grid and avatar cover a good part of the view in many shades
+  assert.ok(a.differ > 0.2, `scene differs from the background in ${a.differ}`);
+  assert.ok(a.colours > 20, `only ${a.colours} colours`);
+  const first = await page.locator('#scene').screenshot();
+  await page.waitForTimeout(700);
+  const second = await page.locator('#scene').screenshot();
+  assert.notDeepEqual(first, second, 'the avatar moves between two screenshots');
+  await shot('viewer-live');
+});
+
+test('a gesture from the replayed recording appears in the page', async () => {
+  // the loop recognizes digit7 at about 15 s and digit0 at about 20 s of its 46 s
+  await page.waitForSelector('#gesture-log li.recognized', { timeout: 60000 });
+  const line = await page.locator('#gesture-log li.recognized').first().textContent();
+  assert.match(line, /recognized digit[017]: distance [0-9.]+ ≤ [0-9.]+; speed/);
+  const g = await page.evaluate(() => window.marionette.lastGesture);
+  assert.ok(['start', 'partial', 'end', 'recognized', 'rejected'].includes(g.event));
+  assert.ok((await page.locator('#candidates .cand').count()) >= 1, 'nearest templates shown');
+  await shot('viewer-gesture');
+});
+
+test('a template recorded and a mapping created through the page show up over REST', async () => {
+  const templates = await rest('/api/templates');
+  assert.deepEqual(templates.templates.map((t) => t.name).sort(), ['digit0', 'digit1', 'digit7'], 'demo seeded');
+  await page.click('#tabs button[data-tab="templates"]');
+  await page.fill('#tpl-name', 'browser-test');
+  await page.selectOption('#tpl-mode', 'next');
+  await page.click('#tpl-record');
+  await page.waitForSelector('#tpl-table tr[data-name="browser-test"]', { timeout: 30000 });
+  const recorded = (await rest('/api/templates')).templates.find((t) => t.name === 'browser-test');
+  assert.ok(recorded && recorded.example_count === 1, JSON.stringify(recorded));
+  await shot('viewer-templates');
+
+  // an API error reaches the user: recording into a bad name
+  await page.fill('#tpl-name', 'bad name!');
+  await page.click('#tpl-record');
+  await page.waitForSelector('#errors .error', { timeout: 5000 });
+  assert.match(await page.locator('#errors .error').last().textContent(), /record: 4\d\d /);
+
+  await page.click('#tabs button[data-tab="mappings"]');
+  await page.click('#map-new');
+  await page.fill('#map-id', 'browser-punch');
+  await page.fill('#map-gesture', 'browser-test');
+  await page.selectOption('#map-clip', 'punch');
+  await page.fill('#map-joints', '');
+  await page.click('#body-diagram rect[data-group="rightArm"]');
+  await page.click('#body-diagram circle[data-group="torsoHead"]');
+  await page.selectOption('#map-operation', 'add');
+  await page.locator('#map-alpha').fill('0.7');
+  await page.uncheck('#mod-amplitude');
+  await page.click('#map-save');
+  await page.waitForSelector('#map-table tr[data-id="browser-punch"]', { timeout: 10000 });
+  const m = await rest('/api/mappings/browser-punch');
+  assert.equal(m.gesture, 'browser-test');
+  assert.equal(m.clip, 'punch');
+  assert.deepEqual(m.joints, ['rightArm', 'torsoHead']);
+  assert.equal(m.operation, 'add');
+  assert.equal(m.alpha, 0.7);
+  assert.equal(m.modulations.amplitude, false);
+  await shot('viewer-mappings');
+  await page.click('#tabs button[data-tab="live"]');
+});
+
+test('rendering holds its frame rate with the plots on', async () => {
+  assert.equal(await page.isChecked('#plots-on'), true);
+  const r = await page.evaluate(() => new Promise((resolve) => {
+    const stamps = [], work = [];
+    const step = (t) => {
+      stamps.push(t);
+      work.push(window.marionette.frame_ms);
+      if (t - stamps[0] < 3000) requestAnimationFrame(step);
+      else {
+        const gaps = stamps.slice(1).map((s, i) => s - stamps[i]).sort((a, b) => a - b);
+        const sorted = work.slice(1).sort((a, b) => a - b);
+        resolve({ fps: (1000 * (stamps.length - 1)) / (stamps[stamps.length - 1] - stamps[0]),
+          median_gap: gaps[Math.floor(gaps.length / 2)], median_work: sorted[Math.floor(sorted.length / 2)],
+          p90_work: sorted[Math.floor(sorted.length * 0.9)] });
+      }
+    };
+    requestAnimationFrame(step);
+  }));
+  console.log(`frame rate ${r.fps.toFixed(1)} fps (median frame ${r.median_gap.toFixed(1)} ms); ` +
+    `page work per frame median ${r.median_work.toFixed(2)} ms, p90 ${r.p90_work.toFixed(2)} ms (budget 16.7 ms at 60 fps)`);
+  // the page's own work (pose interpolation, scene, plots) fits a 60 fps frame; the compositor's
+  // software rasterisation comes on top and depends on the machine, so its rate is only printed
+  // unless MARIONETTE_MIN_FPS asks for one
+  assert.ok(r.median_work < 1000 / 60, `median work ${r.median_work} ms`);
+  const min_fps = Number(process.env.MARIONETTE_MIN_FPS || 0);
+  assert.ok(r.fps >= min_fps, `${r.fps} fps < ${min_fps}`);
+});
+
+test('the page recovers after the daemon restarts', async () => {
+  await stop_daemon();
+  await page.waitForFunction(() => !window.marionette.connected, null, { timeout: 10000 });
+  assert.match(await page.locator('#conn-state').textContent(), /disconnected/);
+  await shot('viewer-disconnected');
+  await start_daemon(port);
+  await page.waitForFunction(() => window.marionette.connected, null, { timeout: 20000 });
+  const f0 = await page.evaluate(() => window.marionette.frames);
+  await page.waitForFunction((f) => window.marionette.frames > f + 20, f0, { timeout: 10000 });
+  // the data dir persisted what the page made
+  const names = (await rest('/api/templates')).templates.map((t) => t.name);
+  assert.ok(names.includes('browser-test'), names.join(','));
+  await page.click('#tabs button[data-tab="templates"]');
+  await page.waitForSelector('#tpl-table tr[data-name="browser-test"]', { timeout: 5000 });
+  assert.deepEqual(console_errors.filter((e) => !/WebSocket|ERR_CONNECTION_REFUSED|Failed to load resource/.test(e)), []);
+});

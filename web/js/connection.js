@@ -1,0 +1,46 @@
+// The WebSocket stream from the daemon (`/ws`), reconnected with exponential backoff
+// (0.5 s doubling to 8 s, reset once a connection delivers its skeleton). Main thread only.
+
+export class stream_connection {
+  constructor({ topics, on_message, on_state }) {
+    this.topics_ = topics;
+    this.on_message_ = on_message;
+    this.on_state_ = on_state;
+    this.backoff_ = 0.5;
+    this.socket_ = null;
+    this.timer_ = null;
+    this.reconnects = 0;
+  }
+
+  url() {
+    const scheme = location.protocol === 'https:' ? 'wss:' : 'ws:';
+    return `${scheme}//${location.host}/ws?topics=${this.topics_.join(',')}`;
+  }
+
+  open() {
+    this.on_state_('connecting');
+    const socket = new WebSocket(this.url());
+    this.socket_ = socket;
+    socket.onmessage = (ev) => {
+      let message;
+      try { message = JSON.parse(ev.data); } catch { return; }
+      if (message.type === 'skeleton') {
+        this.backoff_ = 0.5;
+        this.on_state_('connected');
+      }
+      this.on_message_(message);
+    };
+    socket.onclose = () => {
+      if (this.socket_ !== socket) return;
+      this.socket_ = null;
+      this.on_state_('disconnected', this.backoff_);
+      this.timer_ = setTimeout(() => { this.reconnects += 1; this.open(); }, this.backoff_ * 1000);
+      this.backoff_ = Math.min(this.backoff_ * 2, 8);
+    };
+    socket.onerror = () => {};  // onclose follows and schedules the retry
+  }
+
+  send(message) {
+    if (this.socket_ && this.socket_.readyState === WebSocket.OPEN) this.socket_.send(JSON.stringify(message));
+  }
+}

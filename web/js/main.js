@@ -1,0 +1,208 @@
+// The viewer's entry: the 3D scene (orbit camera, floor grid, shadows), the stream connection,
+// the live panels and the authoring panels. State for scripts and tests is in window.marionette.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+import { api, guarded, show_error } from './api.js';
+import { stream_connection } from './connection.js';
+import { pose_buffer } from './pose_buffer.js';
+import { avatar } from './avatar.js';
+import { motion_plots } from './plots.js';
+import { gesture_panel } from './gesture_panel.js';
+import { authoring } from './authoring.js';
+import { is_demo_pipeline, seed_demo } from './demo_seed.js';
+
+const $ = (id) => document.getElementById(id);
+
+const state = {
+  connected: false,
+  frames: 0,         // pose frames received
+  rendered: 0,       // animation frames drawn
+  gestures: 0,       // gesture events received
+  lastPose: null,
+  lastGesture: null,
+  skeleton: null,
+  reconnects: 0,
+  seeded: null,
+  render_ms: 0,      // smoothed time of one scene render (CPU side), ms
+  plot_ms: 0,        // smoothed time of drawing the plots, ms
+  frame_ms: 0,       // the page's own work in the last animation frame (pose, render, plots), ms
+};
+window.marionette = state;
+
+// --- scene -----------------------------------------------------------------------------------
+// ?quality=low: no shadows, no antialiasing, pixel ratio 1 (for software rendering)
+const low_quality = new URLSearchParams(location.search).get('quality') === 'low';
+const canvas = $('scene');
+const renderer = new THREE.WebGLRenderer({ canvas, antialias: !low_quality });
+renderer.setPixelRatio(low_quality ? 1 : Math.min(window.devicePixelRatio || 1, 2));
+renderer.shadowMap.enabled = !low_quality;
+renderer.shadowMap.type = THREE.PCFShadowMap;
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0xdfe5ee);
+if (!low_quality) scene.fog = new THREE.Fog(0xdfe5ee, 8, 20);
+const camera = new THREE.PerspectiveCamera(45, 1, 0.05, 50);
+camera.position.set(2.2, 1.6, 3.2);
+const controls = new OrbitControls(camera, canvas);
+controls.target.set(0, 0.9, 0);
+controls.enableDamping = true;
+controls.update();
+scene.add(new THREE.HemisphereLight(0xffffff, 0x8090a0, 1.4));
+const sun = new THREE.DirectionalLight(0xffffff, 2.2);
+sun.position.set(2.5, 5, 3);
+sun.castShadow = true;
+sun.shadow.mapSize.set(1024, 1024);
+Object.assign(sun.shadow.camera, { left: -2, right: 2, top: 2, bottom: -2, near: 0.5, far: 12 });
+scene.add(sun);
+const floor = new THREE.Mesh(new THREE.PlaneGeometry(20, 20), low_quality ? new THREE.MeshLambertMaterial({ color: 0xc9d1dc }) : new THREE.MeshStandardMaterial({ color: 0xc9d1dc, roughness: 0.95 }));
+floor.rotation.x = -Math.PI / 2;
+floor.receiveShadow = true;
+scene.add(floor);
+const grid = new THREE.GridHelper(10, 20, 0x7a8698, 0xa9b3c2);
+grid.position.y = 0.001;
+scene.add(grid);
+const body = new avatar(scene, { cheap: low_quality });
+const poses = new pose_buffer();
+
+function resize() {
+  const w = canvas.clientWidth, h = canvas.clientHeight;
+  if (canvas.width !== Math.round(w * renderer.getPixelRatio()) || canvas.height !== Math.round(h * renderer.getPixelRatio())) {
+    renderer.setSize(w, h, false);
+    camera.aspect = w / Math.max(h, 1);
+    camera.updateProjectionMatrix();
+  }
+}
+
+// --- live panels -----------------------------------------------------------------------------
+const plots = new motion_plots($('plot-accel'), $('plot-gyro'));
+const gestures = new gesture_panel($('gesture-log'), $('candidates'), $('last-gesture'));
+const author = new authoring();
+let highlight_until = 0;
+
+function on_gesture(e) {
+  state.gestures += 1;
+  state.lastGesture = e;
+  plots.add_gesture(e);
+  gestures.add(e);
+  if (e.event === 'recognized') {
+    const mapped = author.mappings.filter((m) => m.gesture === e.name).flatMap((m) => author.bones_of(m.joints));
+    body.highlight(mapped);
+    highlight_until = performance.now() + 1500;
+  }
+}
+
+function on_message(m) {
+  switch (m.type) {
+    case 'skeleton':
+      state.skeleton = m;
+      body.build(m.bones || []);
+      poses.clear();
+      plots.reset();
+      break;
+    case 'pose':
+      state.frames += 1;
+      state.lastPose = m;
+      poses.push(m, performance.now() / 1000);
+      break;
+    case 'motion':
+      plots.add_motion(m);
+      break;
+    case 'gesture':
+      on_gesture(m);
+      break;
+    case 'error':
+      show_error('stream', `${m.error}${m.detail ? ': ' + m.detail : ''}`);
+      break;
+    default:
+      break;
+  }
+}
+
+let first_connect = true;
+function on_state(s, retry_s) {
+  state.connected = s === 'connected';
+  const badge = $('conn-state');
+  badge.className = `state state-${s}`;
+  badge.textContent = s === 'disconnected' ? `disconnected, retrying in ${retry_s} s` : s;
+  if (s === 'connected') {
+    state.reconnects = connection.reconnects;
+    if (!first_connect) refresh_all();  // a restarted daemon may have other data
+    first_connect = false;
+  }
+}
+
+const connection = new stream_connection({ topics: ['pose', 'gesture', 'motion'], on_message, on_state });
+
+// --- tabs and toggles ------------------------------------------------------------------------
+for (const tab of document.querySelectorAll('#tabs button')) {
+  tab.addEventListener('click', () => {
+    for (const t of document.querySelectorAll('#tabs button')) t.classList.toggle('active', t === tab);
+    for (const s of document.querySelectorAll('.tab')) s.classList.toggle('active', s.id === `tab-${tab.dataset.tab}`);
+  });
+}
+$('plots-on').addEventListener('change', () => {
+  for (const c of document.querySelectorAll('.plot')) c.style.display = $('plots-on').checked ? '' : 'none';
+});
+$('demo-seed').addEventListener('click', async () => {
+  const done = await guarded('demo', () => seed_demo({ force: true }));
+  if (done !== undefined) await Promise.all([author.refresh_templates(), author.refresh_mappings()]);
+});
+
+async function refresh_pipeline() {
+  await guarded('pipeline', async () => {
+    const p = await api('GET', '/api/pipeline');
+    const stages = p.stages || [];
+    $('pipeline-info').textContent = stages.map((s) => s.id).join(' → ');
+    const rec = stages.find((s) => s.params && s.params.segmentation);
+    if (rec) plots.set_thresholds(rec.params.segmentation.accel_threshold_g, rec.params.segmentation.gyro_threshold_dps);
+  });
+}
+
+async function refresh_all() {
+  await refresh_pipeline();
+  await author.init_done;
+  await Promise.all([author.refresh_templates(), author.refresh_mappings(), author.refresh_clips()]);
+}
+
+// --- animation loop --------------------------------------------------------------------------
+let fps_frames = 0, fps_since = performance.now();
+function animate(now) {
+  requestAnimationFrame(animate);
+  const begin = performance.now();
+  resize();
+  const pose = poses.sample(now / 1000);
+  if (pose) body.apply(pose);
+  if (highlight_until && now > highlight_until) { body.highlight([]); highlight_until = 0; }
+  controls.update();
+  const t0 = performance.now();
+  renderer.render(scene, camera);
+  const t1 = performance.now();
+  if ($('plots-on').checked) plots.draw();
+  state.render_ms = 0.9 * state.render_ms + 0.1 * (t1 - t0);
+  state.plot_ms = 0.9 * state.plot_ms + 0.1 * (performance.now() - t1);
+  state.rendered += 1;
+  state.frame_ms = performance.now() - begin;
+  fps_frames += 1;
+  if (now - fps_since >= 1000) {
+    $('stat-fps').textContent = Math.round((fps_frames * 1000) / (now - fps_since));
+    $('stat-frames').textContent = state.frames;
+    const p = state.lastPose;
+    $('stat-latency').textContent = p ? `${(poses.delay * 1000).toFixed(0)} ms buffer` : '–';
+    fps_frames = 0;
+    fps_since = now;
+  }
+}
+
+async function start() {
+  connection.open();
+  requestAnimationFrame(animate);
+  await refresh_pipeline();
+  author.init_done = author.init();
+  await author.init_done;
+  await guarded('demo', async () => {
+    if (await is_demo_pipeline()) {
+      state.seeded = await seed_demo();
+      if (state.seeded) await Promise.all([author.refresh_templates(), author.refresh_mappings()]);
+    }
+  });
+}
+start();

@@ -4,6 +4,10 @@
 //   node --experimental-websocket data/demo/make-demo.mjs templates http://127.0.0.1:PORT
 //        (a daemon replaying digits-train.csv through fusion and recognizer, see README.md) records templates.json from the
 //        fused motion stream of digits-train.csv, the way the live recognizer sees it.
+//   node --experimental-websocket data/demo/make-demo.mjs evaluate http://127.0.0.1:PORT
+//        (daemon replaying digits-replay.csv with templates.json imported) prints what one pass
+//        of the replay is recognized as.
+// DEMO_DIGITS=digit0,digit1,digit4 (the default) picks the classes.
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -12,7 +16,7 @@ const here = path.dirname(fileURLToPath(import.meta.url));
 const source = process.env.ANDROID_DIGITS ||
   path.join(here, '../../../shared/data/gestures/android-digits/android_digits.csv');
 
-export const classes = ['digit0', 'digit1', 'digit7'];
+export const classes = (process.env.DEMO_DIGITS || 'digit0,digit1,digit4').split(',');
 const train_reps = [1, 2, 3, 4, 5];
 const replay_reps = [11, 12, 13];
 const gap_s = 0.02;  // between recordings, about one sample period
@@ -97,6 +101,30 @@ async function make_templates(base) {
   fs.writeFileSync(path.join(here, 'templates.json'), JSON.stringify(exp) + '\n');
 }
 
+// Watches one pass of digits-replay.csv (daemon replaying it with the templates loaded) and
+// prints each recognized or rejected gesture against the recording it fell in.
+async function evaluate(base) {
+  const { replay } = JSON.parse(fs.readFileSync(path.join(here, 'windows.json'), 'utf8'));
+  const end_t = replay[replay.length - 1].end;
+  const rows = [];
+  await new Promise((resolve, reject) => {
+    const ws = new WebSocket(base.replace(/^http/, 'ws') + '/ws?topics=gesture,pose');
+    ws.onmessage = (ev) => {
+      const m = JSON.parse(ev.data);
+      if (m.type === 'pose' && m.t >= end_t) { ws.close(); resolve(); }
+      if (m.type !== 'gesture' || (m.event !== 'recognized' && m.event !== 'rejected')) return;
+      const mid = (m.start_t + m.end_t) / 2;
+      const w = replay.find((x) => mid >= x.start && mid <= x.end);
+      rows.push({ recording: w ? w.recording : '?', event: m.event, name: m.name, start_t: m.start_t, end_t: m.end_t });
+    };
+    ws.onerror = reject;
+  });
+  for (const r of rows) console.log(`${r.recording.padEnd(10)} ${r.event.padEnd(10)} ${r.name ?? ''}  [${r.start_t.toFixed(2)}, ${r.end_t.toFixed(2)}]`);
+  const right = rows.filter((r) => r.event === 'recognized' && r.recording.startsWith(r.name + '/')).length;
+  console.log(`${right} of ${replay.length} recordings recognized as their digit; ${rows.length} events`);
+}
+
 if (process.argv[2] === 'csv') make_csv();
+else if (process.argv[2] === 'evaluate') await evaluate(process.argv[3]);
 else if (process.argv[2] === 'templates') await make_templates(process.argv[3]);
-else console.error('usage: make-demo.mjs csv | templates URL');
+else console.error('usage: make-demo.mjs csv | templates URL | evaluate URL');

@@ -2,14 +2,11 @@
 // rendered scene, gesture events, authoring over REST, reconnection after a restart, frame rate.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import fs from 'node:fs';
-import path from 'node:path';
 import { chromium } from 'playwright-core';
 import { start_daemon, stop_daemon } from './daemon.mjs';
 
 const base = process.env.MARIONETTE_URL;
 const port = Number(base.split(':').pop());
-const shots = process.env.MARIONETTE_SCREENSHOTS;
 const rest = async (p, init) => {
   const r = await fetch(base + p, init);
   assert.ok(r.ok, `${p}: ${r.status}`);
@@ -37,12 +34,6 @@ before(async () => {
 after(async () => {
   if (context) await context.close();
 });
-
-async function shot(name) {
-  if (!shots) return;
-  fs.mkdirSync(shots, { recursive: true });
-  await page.screenshot({ path: path.join(shots, `${name}.png`) });
-}
 
 // Fraction of the scene's pixels that differ from the background colour, and the number of
 // distinct colours, read from a screenshot of the canvas decoded by the page itself.
@@ -90,23 +81,21 @@ test('it connects, frames increase and the scene is drawn', async () => {
   await page.waitForTimeout(700);
   const second = await page.locator('#scene').screenshot();
   assert.notDeepEqual(first, second, 'the avatar moves between two screenshots');
-  await shot('viewer-live');
 });
 
 test('a gesture from the replayed recording appears in the page', async () => {
-  // the loop recognizes digit7 at about 15 s and digit0 at about 20 s of its 46 s
+  // the loop recognizes digit0 at about 4 s, digit1 at 8 s and digit4 at 14 s of its 46 s
   await page.waitForSelector('#gesture-log li.recognized', { timeout: 60000 });
   const line = await page.locator('#gesture-log li.recognized').first().textContent();
-  assert.match(line, /recognized digit[017]: distance [0-9.]+ ≤ [0-9.]+; speed/);
+  assert.match(line, /recognized digit[014]: distance [0-9.]+ ≤ [0-9.]+; speed/);
   const g = await page.evaluate(() => window.marionette.lastGesture);
   assert.ok(['start', 'partial', 'end', 'recognized', 'rejected'].includes(g.event));
   assert.ok((await page.locator('#candidates .cand').count()) >= 1, 'nearest templates shown');
-  await shot('viewer-gesture');
 });
 
 test('a template recorded and a mapping created through the page show up over REST', async () => {
   const templates = await rest('/api/templates');
-  assert.deepEqual(templates.templates.map((t) => t.name).sort(), ['digit0', 'digit1', 'digit7'], 'demo seeded');
+  assert.deepEqual(templates.templates.map((t) => t.name).sort(), ['digit0', 'digit1', 'digit4'], 'demo seeded');
   await page.click('#tabs button[data-tab="templates"]');
   await page.fill('#tpl-name', 'browser-test');
   await page.selectOption('#tpl-mode', 'next');
@@ -114,7 +103,6 @@ test('a template recorded and a mapping created through the page show up over RE
   await page.waitForSelector('#tpl-table tr[data-name="browser-test"]', { timeout: 30000 });
   const recorded = (await rest('/api/templates')).templates.find((t) => t.name === 'browser-test');
   assert.ok(recorded && recorded.example_count === 1, JSON.stringify(recorded));
-  await shot('viewer-templates');
 
   // an API error reaches the user: recording into a bad name
   await page.fill('#tpl-name', 'bad name!');
@@ -142,7 +130,6 @@ test('a template recorded and a mapping created through the page show up over RE
   assert.equal(m.operation, 'add');
   assert.equal(m.alpha, 0.7);
   assert.equal(m.modulations.amplitude, false);
-  await shot('viewer-mappings');
   await page.click('#tabs button[data-tab="live"]');
 });
 
@@ -178,7 +165,6 @@ test('the page recovers after the daemon restarts', async () => {
   await stop_daemon();
   await page.waitForFunction(() => !window.marionette.connected, null, { timeout: 10000 });
   assert.match(await page.locator('#conn-state').textContent(), /disconnected/);
-  await shot('viewer-disconnected');
   await start_daemon(port);
   await page.waitForFunction(() => window.marionette.connected, null, { timeout: 20000 });
   const f0 = await page.evaluate(() => window.marionette.frames);

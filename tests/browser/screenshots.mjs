@@ -1,0 +1,42 @@
+// Writes the screenshots of the viewer's main views (docs/screenshots/) from the running demo:
+// `tests/browser/run --screenshots docs/screenshots`. Full quality (shadows, antialiasing).
+import fs from 'node:fs';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+const base = process.env.MARIONETTE_URL;
+const out = process.argv[2] || 'docs/screenshots';
+fs.mkdirSync(out, { recursive: true });
+const context = await chromium.launchPersistentContext(process.env.MARIONETTE_PROFILE_DIR, {
+  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+  headless: true,
+  viewport: { width: 1400, height: 820 },
+  args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
+    '--disable-sync', '--no-first-run'],
+});
+const page = context.pages()[0] || (await context.newPage());
+const save = async (name) => {
+  await page.screenshot({ path: path.join(out, `${name}.png`) });
+  console.log(path.join(out, `${name}.png`));
+};
+await page.goto(base + '/');
+await page.waitForFunction(() => window.marionette && window.marionette.connected && window.marionette.seeded !== null, null, { timeout: 30000 });
+// a recognized kick or punch, captured while the clip plays
+await page.waitForFunction(() => {
+  const g = window.marionette.lastGesture;
+  return g && g.event === 'recognized' && window.marionette.lastPose && window.marionette.lastPose.t > g.t + 0.8;
+}, null, { timeout: 90000, polling: 100 });
+await save('live-recognized');
+const tab = async (name, file, prepare) => {
+  await page.click(`#tabs button[data-tab="${name}"]`);
+  if (prepare) await prepare();
+  await page.waitForTimeout(400);
+  await save(file);
+};
+await tab('templates', 'templates');
+await tab('mappings', 'mappings', async () => {
+  await page.click('#map-table tr[data-id="digit4-kick-wild"] button:has-text("Edit")');
+});
+await tab('clips', 'clips');
+await tab('connect', 'connect-a-sensor');
+await context.close();

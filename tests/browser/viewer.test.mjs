@@ -104,6 +104,13 @@ test('a template recorded and a mapping created through the page show up over RE
   const recorded = (await rest('/api/templates')).templates.find((t) => t.name === 'browser-test');
   assert.ok(recorded && recorded.example_count === 1, JSON.stringify(recorded));
 
+  // rename (the page asks for the new name)
+  page.once('dialog', (d) => d.accept('browser-renamed'));
+  await page.click('#tpl-table tr[data-name="browser-test"] button:has-text("Rename")');
+  await page.waitForSelector('#tpl-table tr[data-name="browser-renamed"]', { timeout: 10000 });
+  const names = (await rest('/api/templates')).templates.map((t) => t.name);
+  assert.ok(names.includes('browser-renamed') && !names.includes('browser-test'), names.join(','));
+
   // an API error reaches the user: recording into a bad name
   await page.fill('#tpl-name', 'bad name!');
   await page.click('#tpl-record');
@@ -113,7 +120,7 @@ test('a template recorded and a mapping created through the page show up over RE
   await page.click('#tabs button[data-tab="mappings"]');
   await page.click('#map-new');
   await page.fill('#map-id', 'browser-punch');
-  await page.fill('#map-gesture', 'browser-test');
+  await page.fill('#map-gesture', 'browser-renamed');
   await page.selectOption('#map-clip', 'punch');
   await page.fill('#map-joints', '');
   await page.click('#body-diagram rect[data-group="rightArm"]');
@@ -124,12 +131,33 @@ test('a template recorded and a mapping created through the page show up over RE
   await page.click('#map-save');
   await page.waitForSelector('#map-table tr[data-id="browser-punch"]', { timeout: 10000 });
   const m = await rest('/api/mappings/browser-punch');
-  assert.equal(m.gesture, 'browser-test');
+  assert.equal(m.gesture, 'browser-renamed');
   assert.equal(m.clip, 'punch');
   assert.deepEqual(m.joints, ['rightArm', 'torsoHead']);
   assert.equal(m.operation, 'add');
   assert.equal(m.alpha, 0.7);
   assert.equal(m.modulations.amplitude, false);
+
+  // editing a mapping goes through PUT
+  await page.click('#map-table tr[data-id="browser-punch"] button:has-text("Edit")');
+  await page.locator('#map-alpha').fill('0.25');
+  await page.click('#map-save');
+  await page.waitForFunction(() => document.querySelector('#map-table tr[data-id="browser-punch"] td:nth-child(6)').textContent === '0.25', null, { timeout: 10000 });
+  assert.equal((await rest('/api/mappings/browser-punch')).alpha, 0.25);
+});
+
+test('a clip uploaded through the page shows up over REST and can be deleted', async () => {
+  await page.click('#tabs button[data-tab="clips"]');
+  await page.fill('#clip-name', 'browser-walk');
+  await page.setInputFiles('#clip-file', 'data/clips/walk.bvh');
+  await page.click('#clip-upload');
+  await page.waitForSelector('#clip-table tr[data-name="browser-walk"]', { timeout: 15000 });
+  const clip = (await rest('/api/clips')).clips.find((c) => c.name === 'browser-walk');
+  assert.equal(clip.origin, 'uploaded');
+  assert.equal(clip.frames, 343);
+  await page.click('#clip-table tr[data-name="browser-walk"] button:has-text("Delete")');
+  await page.waitForSelector('#clip-table tr[data-name="browser-walk"]', { state: 'detached', timeout: 10000 });
+  assert.ok(!(await rest('/api/clips')).clips.some((c) => c.name === 'browser-walk'));
   await page.click('#tabs button[data-tab="live"]');
 });
 
@@ -171,8 +199,8 @@ test('the page recovers after the daemon restarts', async () => {
   await page.waitForFunction((f) => window.marionette.frames > f + 20, f0, { timeout: 10000 });
   // the data dir persisted what the page made
   const names = (await rest('/api/templates')).templates.map((t) => t.name);
-  assert.ok(names.includes('browser-test'), names.join(','));
+  assert.ok(names.includes('browser-renamed'), names.join(','));
   await page.click('#tabs button[data-tab="templates"]');
-  await page.waitForSelector('#tpl-table tr[data-name="browser-test"]', { timeout: 5000 });
+  await page.waitForSelector('#tpl-table tr[data-name="browser-renamed"]', { timeout: 5000 });
   assert.deepEqual(console_errors.filter((e) => !/WebSocket|ERR_CONNECTION_REFUSED|Failed to load resource/.test(e)), []);
 });

@@ -30,11 +30,11 @@ const state = {
 window.marionette = state;
 
 // --- scene -----------------------------------------------------------------------------------
-// ?quality=low: no shadows, no antialiasing, pixel ratio 1 (for software rendering)
+// ?quality=low: no shadows, no antialiasing, half resolution (for software rendering)
 const low_quality = new URLSearchParams(location.search).get('quality') === 'low';
 const canvas = $('scene');
 const renderer = new THREE.WebGLRenderer({ canvas, antialias: !low_quality });
-renderer.setPixelRatio(low_quality ? 1 : Math.min(window.devicePixelRatio || 1, 2));
+renderer.setPixelRatio(low_quality ? 0.5 : Math.min(window.devicePixelRatio || 1, 2));
 renderer.shadowMap.enabled = !low_quality;
 renderer.shadowMap.type = THREE.PCFShadowMap;
 const scene = new THREE.Scene();

@@ -1,6 +1,8 @@
 // `marionette`: the daemon and its companion tools (DESIGN.md section 4).
 #include <CLI/CLI.hpp>
+#include <signal.h>
 #include <spdlog/cfg/env.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <iostream>
@@ -9,6 +11,10 @@
 #include "daemon/daemon.hpp"
 
 int main(int argc, char** argv) {
+  // A peer that goes away must cost an error code, never the process (sockets, pipes, stdout).
+  ::signal(SIGPIPE, SIG_IGN);
+  // Logs go to stderr; stdout carries only what a command prints as its result (e.g. the URL).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("marionette"));
   spdlog::cfg::load_env_levels();  // SPDLOG_LEVEL=debug for more
   CLI::App app{"Marionette: drive a 3D avatar with one inertial hand sensor", "marionette"};
   app.set_version_flag("--version", MARIONETTE_VERSION);

@@ -237,7 +237,9 @@ std::optional<std::string> ws_client::read(std::chrono::milliseconds timeout) {
   buffer_.consume(buffer_.size());
   ws_.read(buffer_, ec);
   if (ec) {
-    if (ec == beast::websocket::error::closed) close_code_ = ws_.reason().code;
+    // The reason is set once a close frame arrived, even if answering it then failed because
+    // the server had already gone.
+    if (ws_.reason().code != beast::websocket::close_code::none) close_code_ = ws_.reason().code;
     return std::nullopt;
   }
   return beast::buffers_to_string(buffer_.data());

@@ -38,3 +38,8 @@ foreach(part fusion recognizer synthesizer sensor)
     target_compile_definitions(marionette PRIVATE MARIONETTE_HAVE_${upper})
   endif()
 endforeach()
+
+# Beast, Asio and JSON headers dominate compile time; precompile them once for the daemon.
+target_precompile_headers(marionette_server PRIVATE
+  <boost/asio.hpp> <boost/beast/core.hpp> <boost/beast/http.hpp> <boost/beast/websocket.hpp>
+  <nlohmann/json.hpp> <spdlog/spdlog.h> <fmt/format.h>)

@@ -28,8 +28,13 @@ function(marionette_add_test target)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
+  # Integration tests start real daemons and measure delivery: run them one at a time.
+  set(serial FALSE)
+  if("integration" IN_LIST ARG_LABELS)
+    set(serial TRUE)
+  endif()
   gtest_discover_tests(${target}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES LABELS "${ARG_LABELS}"
+    PROPERTIES LABELS "${ARG_LABELS}" RUN_SERIAL ${serial}
     DISCOVERY_TIMEOUT 60)
 endfunction()

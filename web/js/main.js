@@ -86,7 +86,7 @@ function on_gesture(e) {
   if (e.event === 'recognized') {
     const mapped = author.mappings.filter((m) => m.gesture === e.name).flatMap((m) => author.bones_of(m.joints));
     body.highlight(mapped);
-    highlight_until = performance.now() + 1500;
+    highlight_until = performance.now() + 3000;
   }
 }
 

@@ -80,7 +80,9 @@ class host_ref {
 
   const mar_host* raw() const noexcept { return host_; }
 
-  void log(mar_log_level level, const std::string& message) const { host_->log(host_, level, message.c_str()); }
+  void log(mar_log_level level, const std::string& message) const {
+    host_->log(host_, level, message.c_str());
+  }
   void debug(const std::string& message) const { log(MAR_LOG_DEBUG, message); }
   void info(const std::string& message) const { log(MAR_LOG_INFO, message); }
   void warn(const std::string& message) const { log(MAR_LOG_WARN, message); }
@@ -190,7 +192,8 @@ class rest_service {
     try {
       if (route >= entries_.size()) return http_response::error(404, "no such route");
       http_request request{raw.method, raw.target, {raw.body, raw.body_size}, raw.content_type, {}};
-      for (uint32_t i = 0; i < raw.param_count; ++i) request.params.emplace_back(raw.param_names[i], raw.param_values[i]);
+      for (uint32_t i = 0; i < raw.param_count; ++i)
+        request.params.emplace_back(raw.param_names[i], raw.param_values[i]);
       return entries_[route].fn(request);
     } catch (const http_error& e) {
       return http_response::error(e.status(), e.error_text(), e.detail());
@@ -221,11 +224,11 @@ class stage {
   stage(const stage&) = delete;
   stage& operator=(const stage&) = delete;
 
-  virtual void start() {}                                          // [main-thread]
-  virtual mar_status process(const mar_message&) { return MAR_OK; } // [pipeline-thread]
-  virtual void tick(double /*now*/) {}                             // [pipeline-thread]
-  virtual double tick_interval() const { return 0.0; }              // read once after creation
-  virtual void stop() {}                                           // [main-thread]
+  virtual void start() {}                                            // [main-thread]
+  virtual mar_status process(const mar_message&) { return MAR_OK; }  // [pipeline-thread]
+  virtual void tick(double /*now*/) {}                               // [pipeline-thread]
+  virtual double tick_interval() const { return 0.0; }               // read once after creation
+  virtual void stop() {}                                             // [main-thread]
   // Extensions other than marionette.rest/1 (which the SDK serves from rest()).
   virtual const void* extension(std::string_view /*id*/) const { return nullptr; }  // [any-thread]
 
@@ -328,8 +331,8 @@ mar_stage* create(const mar_host* host, const char* params_json, mar_error* erro
 
 template <class T>
 constexpr mar_stage_descriptor describe() {
-  return {sizeof(mar_stage_descriptor), T::info.id,           T::info.kind,    T::info.version,
-          T::info.description,          T::info.params_schema, T::info.accepts, T::info.emits};
+  return {sizeof(mar_stage_descriptor), T::info.id,      T::info.kind, T::info.version, T::info.description,
+          T::info.params_schema,        T::info.accepts, T::info.emits};
 }
 
 template <class... Stages>
@@ -376,10 +379,10 @@ mar_plugin_entry make_entry(const char* name, const char* version) {
 }  // namespace marionette::sdk
 
 // Defines `const mar_plugin_entry* FUNC()` returning the entry for the listed stage classes.
-#define MARIONETTE_DEFINE_PLUGIN(FUNC, NAME, VERSION, ...)                                   \
-  const mar_plugin_entry* FUNC() {                                                          \
+#define MARIONETTE_DEFINE_PLUGIN(FUNC, NAME, VERSION, ...)                                           \
+  const mar_plugin_entry* FUNC() {                                                                   \
     static const mar_plugin_entry entry = ::marionette::sdk::make_entry<__VA_ARGS__>(NAME, VERSION); \
-    return &entry;                                                                          \
+    return &entry;                                                                                   \
   }
 
 // Exports the module's entry symbol from the entry returned by FUNC (one per module).

@@ -4,13 +4,13 @@
 // range) and the N-client rate as a ratio of the baseline.
 //
 //   ws_fanout --port 8080 --clients 100 --seconds 5
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
-#include <atomic>
 #include <chrono>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -44,7 +44,8 @@ class client : public std::enable_shared_from_this<client> {
     ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
       if (ec) return self->fail(ec);
       if (self->counting) {
-        const std::string_view text(static_cast<const char*>(self->buffer_.data().data()), self->buffer_.size());
+        const std::string_view text(static_cast<const char*>(self->buffer_.data().data()),
+                                    self->buffer_.size());
         // Cheap parse: the seq follows "seq": in every pose frame.
         const size_t at = text.find("\"seq\":");
         if (at != std::string_view::npos) {
@@ -82,9 +83,7 @@ struct round_result {
   size_t connected = 0;
 };
 
-double process_cpu_seconds() {
-  return static_cast<double>(std::clock()) / CLOCKS_PER_SEC;
-}
+double process_cpu_seconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 round_result run_round(uint16_t port, int n, double seconds, int threads) {
   asio::io_context ioc;
@@ -149,22 +148,24 @@ int main(int argc, char** argv) {
   const round_result many = run_round(port, n, seconds, threads);
   const double ratio = base.per_client_fps > 0 ? many.per_client_fps / base.per_client_fps : 0;
   if (json) {
-    std::printf("%s\n", nlohmann::json{{"baseline_clients", 1},
-                                       {"baseline_fps_per_client", base.per_client_fps},
-                                       {"clients", n},
-                                       {"connected", many.connected},
-                                       {"fps_per_client", many.per_client_fps},
-                                       {"total_fps", many.per_client_fps * static_cast<double>(many.connected)},
-                                       {"share_delivered", many.share},
-                                       {"ratio_to_baseline", ratio},
-                                       {"client_cpu_s_per_s", many.cpu_s / seconds}}
-                            .dump()
-                            .c_str());
+    std::printf("%s\n",
+                nlohmann::json{{"baseline_clients", 1},
+                               {"baseline_fps_per_client", base.per_client_fps},
+                               {"clients", n},
+                               {"connected", many.connected},
+                               {"fps_per_client", many.per_client_fps},
+                               {"total_fps", many.per_client_fps * static_cast<double>(many.connected)},
+                               {"share_delivered", many.share},
+                               {"ratio_to_baseline", ratio},
+                               {"client_cpu_s_per_s", many.cpu_s / seconds}}
+                    .dump()
+                    .c_str());
   } else {
-    fmt::print("baseline: 1 client, {:.1f} poses/s, {:.1f}% delivered\n", base.per_client_fps, base.share * 100);
-    fmt::print("{} clients ({} connected): {:.1f} poses/s each, {:.0f} poses/s in all, {:.1f}% delivered\n", n,
-               many.connected, many.per_client_fps, many.per_client_fps * static_cast<double>(many.connected),
-               many.share * 100);
+    fmt::print("baseline: 1 client, {:.1f} poses/s, {:.1f}% delivered\n", base.per_client_fps,
+               base.share * 100);
+    fmt::print("{} clients ({} connected): {:.1f} poses/s each, {:.0f} poses/s in all, {:.1f}% delivered\n",
+               n, many.connected, many.per_client_fps,
+               many.per_client_fps * static_cast<double>(many.connected), many.share * 100);
     fmt::print("per-client rate with {} clients / with 1: {:.3f}; client CPU {:.2f} s per s\n", n, ratio,
                many.cpu_s / seconds);
   }

@@ -1,9 +1,9 @@
 // `marionette`: the daemon and its companion tools (DESIGN.md section 4).
-#include <CLI/CLI.hpp>
 #include <signal.h>
 #include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <iostream>
 

@@ -14,8 +14,10 @@ void add_recognizer_tools(CLI::App& app, tool_list& tools) {
       ->check(CLI::IsMember({"split", "within", "leave-one-out"}))
       ->capture_default_str();
   c->add_option("--group", *group, "Grouping columns, comma-separated (e.g. user,session)");
-  c->add_option("--train", options->train, "Training recordings per gesture and group")->capture_default_str();
-  c->add_option("--templates", options->templates, "Templates per class: a count or all")->capture_default_str();
+  c->add_option("--train", options->train, "Training recordings per gesture and group")
+      ->capture_default_str();
+  c->add_option("--templates", options->templates, "Templates per class: a count or all")
+      ->capture_default_str();
   c->add_flag("--closed-set", options->closed_set, "No null class: the nearest template always wins");
   c->add_flag("--open-set", options->open_set, "Also test each recording without its own class");
   c->add_flag("--fusion", options->fusion, "Run the fusion stage first (the paper's features)");

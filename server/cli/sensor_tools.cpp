@@ -7,7 +7,8 @@ namespace marionette::cli {
 
 void add_sensor_tools(CLI::App& app, tool_list& tools) {
   auto options = std::make_shared<sensor::simulate_options>();
-  auto* c = app.add_subcommand("simulate", "Play a recording or a scripted synthetic gesture into a sensor port");
+  auto* c =
+      app.add_subcommand("simulate", "Play a recording or a scripted synthetic gesture into a sensor port");
   c->add_option("--connect", options->connect, "HOST:PORT of a sensor.tcp stage that listens");
   c->add_option("--udp", options->udp, "HOST:PORT to send datagrams to instead");
   c->add_option("--format", options->format, "csv, json or binary")

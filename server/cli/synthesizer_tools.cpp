@@ -7,7 +7,8 @@ namespace marionette::cli {
 
 void add_synthesizer_tools(CLI::App& app, tool_list& tools) {
   auto options = std::make_shared<synthesizer::synth_eval_options>();
-  auto* c = app.add_subcommand("synth-eval", "Synthesize a clip with components from a style and print quality metrics");
+  auto* c = app.add_subcommand("synth-eval",
+                               "Synthesize a clip with components from a style and print quality metrics");
   c->add_option("--clip", options->clip, "BVH clip")->required();
   c->add_option("--style", options->style, "BVH clip whose components give the style");
   c->add_option("--gesture", options->gesture, "A gesture recording (CSV) whose components give the style");

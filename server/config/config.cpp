@@ -72,11 +72,13 @@ const char* const stage_schema_text = R"json({
   }
 })json";
 
-[[noreturn]] void raise(const std::filesystem::path& file, const std::string& path, const std::string& message) {
+[[noreturn]] void raise(const std::filesystem::path& file, const std::string& path,
+                        const std::string& message) {
   throw config_error(fmt::format("{}: {}: {}", file.string(), path, message));
 }
 
-std::vector<stage_config> parse_stages(json& stages, const std::string& path, const std::filesystem::path& file) {
+std::vector<stage_config> parse_stages(json& stages, const std::string& path,
+                                       const std::filesystem::path& file) {
   static const json stage_schema = json::parse(stage_schema_text);
   std::vector<stage_config> out;
   std::set<std::string> ids;
@@ -145,7 +147,8 @@ daemon_config parse(const json& document, const std::filesystem::path& file) {
       p.name = list[i]["name"].get<std::string>();
       p.queue_limit = list[i]["queue_limit"].get<uint32_t>();
       if (!names.insert(p.name).second)
-        raise(file, fmt::format("pipelines[{}].name", i), fmt::format("duplicate pipeline name \"{}\"", p.name));
+        raise(file, fmt::format("pipelines[{}].name", i),
+              fmt::format("duplicate pipeline name \"{}\"", p.name));
       p.stages = parse_stages(list[i]["stages"], fmt::format("pipelines[{}].stages", i), file);
       cfg.pipelines.push_back(std::move(p));
     }
@@ -167,7 +170,8 @@ daemon_config load(const std::filesystem::path& file) {
     // nlohmann reports a byte offset; turn it into a line number for humans.
     const std::string s = text.str();
     const size_t at = std::min<size_t>(e.byte, s.size());
-    const size_t line = 1 + static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(at), '\n'));
+    const size_t line =
+        1 + static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(at), '\n'));
     throw config_error(fmt::format("{}: line {}: invalid JSON: {}", file.string(), line, e.what()));
   }
   return parse(doc, file);

@@ -45,11 +45,11 @@ struct server_settings {
 };
 
 struct stage_config {
-  std::string id;             // unique within its pipeline, e.g. "sensor"
-  std::string stage;          // stage type, e.g. "sensor.tcp"
-  nlohmann::json params;      // as written in the file (validated later against the stage schema)
-  bool required = true;       // a failing required stage stops start-up
-  std::string path;           // where it sits in the file, e.g. "pipeline[1]"
+  std::string id;         // unique within its pipeline, e.g. "sensor"
+  std::string stage;      // stage type, e.g. "sensor.tcp"
+  nlohmann::json params;  // as written in the file (validated later against the stage schema)
+  bool required = true;   // a failing required stage stops start-up
+  std::string path;       // where it sits in the file, e.g. "pipeline[1]"
 };
 
 struct pipeline_config {

@@ -13,11 +13,29 @@ using nlohmann::json;
 namespace {
 
 const std::set<std::string>& known_keywords() {
-  static const std::set<std::string> keys{
-      "type",      "properties", "required",  "additionalProperties", "default",   "enum",
-      "const",     "minimum",    "maximum",   "exclusiveMinimum",     "exclusiveMaximum",
-      "minLength", "maxLength",  "pattern",   "items",                "minItems",  "maxItems",
-      "oneOf",     "description", "title",    "examples",             "$schema",   "$comment"};
+  static const std::set<std::string> keys{"type",
+                                          "properties",
+                                          "required",
+                                          "additionalProperties",
+                                          "default",
+                                          "enum",
+                                          "const",
+                                          "minimum",
+                                          "maximum",
+                                          "exclusiveMinimum",
+                                          "exclusiveMaximum",
+                                          "minLength",
+                                          "maxLength",
+                                          "pattern",
+                                          "items",
+                                          "minItems",
+                                          "maxItems",
+                                          "oneOf",
+                                          "description",
+                                          "title",
+                                          "examples",
+                                          "$schema",
+                                          "$comment"};
   return keys;
 }
 
@@ -127,15 +145,23 @@ std::optional<schema_error> validate_array(const json& schema, json& value, cons
 
 std::string type_name(const json& value) {
   switch (value.type()) {
-    case json::value_t::object: return "object";
-    case json::value_t::array: return "array";
-    case json::value_t::string: return "string";
-    case json::value_t::boolean: return "boolean";
-    case json::value_t::null: return "null";
+    case json::value_t::object:
+      return "object";
+    case json::value_t::array:
+      return "array";
+    case json::value_t::string:
+      return "string";
+    case json::value_t::boolean:
+      return "boolean";
+    case json::value_t::null:
+      return "null";
     case json::value_t::number_integer:
-    case json::value_t::number_unsigned: return "integer";
-    case json::value_t::number_float: return "number";
-    default: return "unknown";
+    case json::value_t::number_unsigned:
+      return "integer";
+    case json::value_t::number_float:
+      return "number";
+    default:
+      return "unknown";
   }
 }
 
@@ -215,7 +241,7 @@ std::optional<schema_error> check_schema(const json& schema, const std::string& 
         return fail(child(path, key), "is not a valid regular expression");
       }
     } else if (key == "type") {
-      static const std::set<std::string> types{"object", "array",   "string", "number",
+      static const std::set<std::string> types{"object",  "array",   "string", "number",
                                                "integer", "boolean", "null"};
       const json list = item.is_array() ? item : json::array({item});
       for (const auto& t : list)

@@ -92,22 +92,23 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
     body["configured"] = configured_stages(d);
     respond(http::json_response(beast_http::status::ok, body));
   });
-  routes.add("GET", "/api/pipeline", false, "", [&d](const http::request_context& ctx, http::responder respond) {
-    const std::string name = ctx.query_param("name").value_or(d.pipelines.front()->name());
-    pipeline::pipeline* p = d.find_pipeline(name);
-    if (!p) return respond(http::error_response(beast_http::status::not_found, "no such pipeline", name));
-    json body = p->describe();
-    if (ws::hub* h = d.find_hub(name)) {
-      const auto s = h->stats();
-      body["clients"] = {{"connected", s.clients},      {"connected_total", s.connected_total},
-                         {"frames_sent", s.frames_sent}, {"poses_replaced", s.poses_replaced},
-                         {"queue_dropped", s.queue_dropped}, {"stalled_closed", s.stalled_closed}};
-    }
-    json names = json::array();
-    for (const auto& q : d.pipelines) names.push_back(q->name());
-    body["pipelines"] = std::move(names);
-    respond(http::json_response(beast_http::status::ok, body));
-  });
+  routes.add(
+      "GET", "/api/pipeline", false, "", [&d](const http::request_context& ctx, http::responder respond) {
+        const std::string name = ctx.query_param("name").value_or(d.pipelines.front()->name());
+        pipeline::pipeline* p = d.find_pipeline(name);
+        if (!p) return respond(http::error_response(beast_http::status::not_found, "no such pipeline", name));
+        json body = p->describe();
+        if (ws::hub* h = d.find_hub(name)) {
+          const auto s = h->stats();
+          body["clients"] = {{"connected", s.clients},           {"connected_total", s.connected_total},
+                             {"frames_sent", s.frames_sent},     {"poses_replaced", s.poses_replaced},
+                             {"queue_dropped", s.queue_dropped}, {"stalled_closed", s.stalled_closed}};
+        }
+        json names = json::array();
+        for (const auto& q : d.pipelines) names.push_back(q->name());
+        body["pipelines"] = std::move(names);
+        respond(http::json_response(beast_http::status::ok, body));
+      });
   routes.add("GET", "/metrics", false, "", [&d](const http::request_context&, http::responder respond) {
     http::response r{beast_http::status::ok, 11};
     r.set(beast_http::field::content_type, "text/plain; version=0.0.4; charset=utf-8");
@@ -117,19 +118,21 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
     respond(std::move(r));
   });
   if (!exists("GET", "/api/skeleton")) {
-    routes.add("GET", "/api/skeleton", false, "", [&d](const http::request_context& ctx, http::responder respond) {
-      const std::string name = ctx.query_param("pipeline").value_or(d.pipelines.front()->name());
-      pipeline::pipeline* p = d.find_pipeline(name);
-      if (!p) return respond(http::error_response(beast_http::status::not_found, "no such pipeline", name));
-      const auto [slot, ext] = p->find_extension(MARIONETTE_EXT_SKELETON);
-      const mar_skeleton* sk =
-          ext ? static_cast<const mar_skeleton_extension*>(ext)->skeleton(slot->stage) : nullptr;
-      http::response r{beast_http::status::ok, 11};
-      r.set(beast_http::field::content_type, "application/json");
-      r.body() = ws::encode_skeleton(sk, name, ws::default_topics);
-      r.prepare_payload();
-      respond(std::move(r));
-    });
+    routes.add(
+        "GET", "/api/skeleton", false, "", [&d](const http::request_context& ctx, http::responder respond) {
+          const std::string name = ctx.query_param("pipeline").value_or(d.pipelines.front()->name());
+          pipeline::pipeline* p = d.find_pipeline(name);
+          if (!p)
+            return respond(http::error_response(beast_http::status::not_found, "no such pipeline", name));
+          const auto [slot, ext] = p->find_extension(MARIONETTE_EXT_SKELETON);
+          const mar_skeleton* sk =
+              ext ? static_cast<const mar_skeleton_extension*>(ext)->skeleton(slot->stage) : nullptr;
+          http::response r{beast_http::status::ok, 11};
+          r.set(beast_http::field::content_type, "application/json");
+          r.body() = ws::encode_skeleton(sk, name, ws::default_topics);
+          r.prepare_payload();
+          respond(std::move(r));
+        });
   }
 }
 
@@ -172,7 +175,8 @@ int serve(const serve_options& options) {
       auto h = std::make_unique<ws::hub>(p->name(), d.cfg.server.websocket);
       if (auto [slot, ext] = p->find_extension(MARIONETTE_EXT_SKELETON); ext)
         h->set_skeleton(static_cast<const mar_skeleton_extension*>(ext)->skeleton(slot->stage));
-      p->set_observer([hub = h.get()](const mar_message& m, const pipeline::stage_slot&) { hub->on_message(m); });
+      p->set_observer(
+          [hub = h.get()](const mar_message& m, const pipeline::stage_slot&) { hub->on_message(m); });
       d.pipelines.push_back(std::move(p));
       d.hubs.push_back(std::move(h));
     }

@@ -25,7 +25,8 @@ std::string escape(std::string_view v) {
 // Collects samples per metric so each family is written once with its HELP and TYPE.
 class exposition {
  public:
-  void add(const std::string& name, const char* type, const char* help, const std::string& labels, double value) {
+  void add(const std::string& name, const char* type, const char* help, const std::string& labels,
+           double value) {
     auto& f = families_[name];
     f.type = type;
     f.help = help;
@@ -103,7 +104,8 @@ std::string render_metrics(const registry::registry& reg,
   for (const auto& h : hubs) {
     const auto s = h->stats();
     const std::string labels = fmt::format("pipeline=\"{}\"", escape(h->pipeline()));
-    e.add("marionette_ws_clients", "gauge", "Connected WebSocket clients.", labels, static_cast<double>(s.clients));
+    e.add("marionette_ws_clients", "gauge", "Connected WebSocket clients.", labels,
+          static_cast<double>(s.clients));
     e.add("marionette_ws_connections_total", "counter", "WebSocket clients that connected.", labels,
           static_cast<double>(s.connected_total));
     e.add("marionette_ws_frames_sent_total", "counter", "Messages written to WebSocket clients.", labels,
@@ -111,27 +113,31 @@ std::string render_metrics(const registry::registry& reg,
     e.add("marionette_ws_poses_replaced_total", "counter",
           "Poses a slow client skipped because a newer one replaced them.", labels,
           static_cast<double>(s.poses_replaced));
-    e.add("marionette_ws_queue_dropped_total", "counter", "Messages dropped from a full client queue.", labels,
-          static_cast<double>(s.queue_dropped));
+    e.add("marionette_ws_queue_dropped_total", "counter", "Messages dropped from a full client queue.",
+          labels, static_cast<double>(s.queue_dropped));
     e.add("marionette_ws_stalled_closed_total", "counter", "Clients closed because a write stayed blocked.",
           labels, static_cast<double>(s.stalled_closed));
-    e.add("marionette_ws_messages_encoded_total", "counter", "Stream messages encoded (once for all clients).",
-          labels, static_cast<double>(s.messages_encoded));
+    e.add("marionette_ws_messages_encoded_total", "counter",
+          "Stream messages encoded (once for all clients).", labels, static_cast<double>(s.messages_encoded));
   }
 
   e.add("marionette_http_connections", "gauge", "Open connections (HTTP and WebSocket).", "",
         static_cast<double>(http.connections));
-  e.add("marionette_http_accepted_total", "counter", "Connections accepted.", "", static_cast<double>(http.accepted));
+  e.add("marionette_http_accepted_total", "counter", "Connections accepted.", "",
+        static_cast<double>(http.accepted));
   e.add("marionette_http_refused_total", "counter", "Connections refused over the connection cap.", "",
         static_cast<double>(http.refused_over_cap));
-  e.add("marionette_http_requests_total", "counter", "HTTP requests read.", "", static_cast<double>(http.requests));
-  const std::pair<const char*, uint64_t> classes[] = {
-      {"2xx", http.responses_2xx}, {"3xx", http.responses_3xx}, {"4xx", http.responses_4xx}, {"5xx", http.responses_5xx}};
+  e.add("marionette_http_requests_total", "counter", "HTTP requests read.", "",
+        static_cast<double>(http.requests));
+  const std::pair<const char*, uint64_t> classes[] = {{"2xx", http.responses_2xx},
+                                                      {"3xx", http.responses_3xx},
+                                                      {"4xx", http.responses_4xx},
+                                                      {"5xx", http.responses_5xx}};
   for (const auto& [cls, n] : classes)
     e.add("marionette_http_responses_total", "counter", "HTTP responses by status class.",
           fmt::format("class=\"{}\"", cls), static_cast<double>(n));
-  e.add("marionette_http_timeouts_total", "counter", "Connections closed for a request that came too slowly.", "",
-        static_cast<double>(http.timeouts));
+  e.add("marionette_http_timeouts_total", "counter", "Connections closed for a request that came too slowly.",
+        "", static_cast<double>(http.timeouts));
   e.add("marionette_http_bad_requests_total", "counter", "Requests refused as malformed or over a limit.", "",
         static_cast<double>(http.bad_requests));
   return e.render();

@@ -59,9 +59,10 @@ void add_stage_routes(pipeline::pipeline& p, http::route_table& routes) {
                      }
                      const std::string method(req.method_string()), target(req.target());
                      const std::string content_type(req[beast_http::field::content_type]);
-                     mar_http_request r{method.c_str(),  target.c_str(), req.body().data(), req.body().size(),
+                     mar_http_request r{method.c_str(),       target.c_str(),
+                                        req.body().data(),    req.body().size(),
                                         content_type.c_str(), static_cast<uint32_t>(names.size()),
-                                        names.data(), values.data()};
+                                        names.data(),         values.data()};
                      answer a;
                      mar_http_responder responder{&a, &respond_thunk};
                      if (slot->stage) ext->handle(slot->stage, i, &r, &responder);
@@ -78,8 +79,8 @@ void add_stage_routes(pipeline::pipeline& p, http::route_table& routes) {
                      respond(std::move(res));
                    });
                    if (!queued)
-                     respond(http::error_response(beast_http::status::service_unavailable, "pipeline not running",
-                                                  pl->name()));
+                     respond(http::error_response(beast_http::status::service_unavailable,
+                                                  "pipeline not running", pl->name()));
                  });
     }
   }

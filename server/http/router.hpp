@@ -23,8 +23,8 @@ class router {
   struct route {
     std::string method;
     std::string pattern;
-    bool mutating = false;       // needs the API token when one is configured
-    std::string consumes;        // required Content-Type of a body ("" = any)
+    bool mutating = false;  // needs the API token when one is configured
+    std::string consumes;   // required Content-Type of a body ("" = any)
     Handler handler;
     std::vector<std::string> segments;  // split pattern; "{x}" segments capture
   };

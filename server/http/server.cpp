@@ -60,7 +60,8 @@ class http_session : public std::enable_shared_from_this<http_session> {
       : stream_(std::move(socket)), state_(std::move(state)), token_(server::shared::token(state_)) {}
 
   void run() {
-    asio::dispatch(stream_.get_executor(), beast::bind_front_handler(&http_session::do_read, shared_from_this()));
+    asio::dispatch(stream_.get_executor(),
+                   beast::bind_front_handler(&http_session::do_read, shared_from_this()));
   }
 
  private:
@@ -156,8 +157,8 @@ class http_session : public std::enable_shared_from_this<http_session> {
     }
 
     if (req->method() != beast_http::verb::get && req->method() != beast_http::verb::head) {
-      auto r = error_response(status::method_not_allowed, "method not allowed", "static files allow GET, HEAD",
-                              version_);
+      auto r = error_response(status::method_not_allowed, "method not allowed",
+                              "static files allow GET, HEAD", version_);
       r.set(beast_http::field::allow, "GET, HEAD");
       return send(std::move(r));
     }
@@ -166,7 +167,8 @@ class http_session : public std::enable_shared_from_this<http_session> {
 
   void upgrade(std::shared_ptr<request> req, request_context& ctx) {
     ctx.req = req;
-    if (ctx.path != "/ws") return send(error_response(status::not_found, "no WebSocket here", "use /ws", version_));
+    if (ctx.path != "/ws")
+      return send(error_response(status::not_found, "no WebSocket here", "use /ws", version_));
     const std::string name = ctx.query_param("pipeline").value_or(state_->default_hub);
     const auto it = state_->hubs.find(name);
     if (it == state_->hubs.end())
@@ -190,8 +192,9 @@ class http_session : public std::enable_shared_from_this<http_session> {
     if (cls < 6) state_->by_class[cls].fetch_add(1);
     out_ = std::make_shared<response>(std::move(r));
     stream_.expires_after(seconds(state_->settings.read_timeout));
-    beast_http::async_write(stream_, *out_,
-                            [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_write(ec); });
+    beast_http::async_write(stream_, *out_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      self->on_write(ec);
+    });
   }
 
   void on_write(beast::error_code ec) {
@@ -228,8 +231,8 @@ server::server(asio::io_context& ioc, config::server_settings settings, route_ta
       sweep_timer_(ioc) {
   state_->routes = &routes_;
   state_->hubs = std::move(hubs);
-  state_->default_hub = state_->hubs.count("default") ? "default"
-                                                       : (state_->hubs.empty() ? "" : state_->hubs.begin()->first);
+  state_->default_hub =
+      state_->hubs.count("default") ? "default" : (state_->hubs.empty() ? "" : state_->hubs.begin()->first);
 }
 
 server::~server() = default;

@@ -4,10 +4,10 @@
 // Thread-safety: construct and start on the main thread; runs on the io_context's threads.
 #pragma once
 
+#include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <atomic>
 #include <map>
 #include <memory>
 #include <string>
@@ -23,13 +23,13 @@ class hub;
 namespace marionette::http {
 
 struct server_stats {
-  uint64_t connections = 0;        // open now (HTTP and WebSocket)
-  uint64_t accepted = 0;           // since start
-  uint64_t refused_over_cap = 0;   // refused because of max_connections
+  uint64_t connections = 0;       // open now (HTTP and WebSocket)
+  uint64_t accepted = 0;          // since start
+  uint64_t refused_over_cap = 0;  // refused because of max_connections
   uint64_t requests = 0;
   uint64_t responses_2xx = 0, responses_3xx = 0, responses_4xx = 0, responses_5xx = 0;
-  uint64_t timeouts = 0;           // connections closed for a request read that took too long
-  uint64_t bad_requests = 0;       // unparseable or over a limit
+  uint64_t timeouts = 0;      // connections closed for a request read that took too long
+  uint64_t bad_requests = 0;  // unparseable or over a limit
 };
 
 class server {

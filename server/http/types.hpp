@@ -1,8 +1,8 @@
 // The HTTP vocabulary shared by the server, the routes and the stages' REST bridge.
 #pragma once
 
-#include <boost/beast/http.hpp>
 #include <atomic>
+#include <boost/beast/http.hpp>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -21,8 +21,8 @@ using response = beast_http::response<beast_http::string_body>;
 // A response with a JSON body.
 response json_response(beast_http::status status, const nlohmann::json& body, unsigned version = 11);
 // An error response {"error": error, "detail": detail} (DESIGN.md section 6).
-response error_response(beast_http::status status, std::string_view error, const nlohmann::json& detail = nullptr,
-                        unsigned version = 11);
+response error_response(beast_http::status status, std::string_view error,
+                        const nlohmann::json& detail = nullptr, unsigned version = 11);
 
 // Sends the response of one request, exactly once, from any thread. If every copy is destroyed
 // without an answer (a handler lost its work, e.g. at shutdown), the client gets a 503.

@@ -7,8 +7,12 @@ namespace marionette::pipeline {
 owned_message::owned_message(const mar_message& message) {
   message_.type = message.type;
   switch (message.type) {
-    case MAR_MSG_IMU: data_.imu = *message.as.imu; break;
-    case MAR_MSG_MOTION: data_.motion = *message.as.motion; break;
+    case MAR_MSG_IMU:
+      data_.imu = *message.as.imu;
+      break;
+    case MAR_MSG_MOTION:
+      data_.motion = *message.as.motion;
+      break;
     case MAR_MSG_GESTURE: {
       const mar_gesture_event& g = *message.as.gesture;
       data_.gesture = g;
@@ -42,8 +46,12 @@ owned_message::owned_message(owned_message&& other) noexcept
 
 void owned_message::rebind() {
   switch (message_.type) {
-    case MAR_MSG_IMU: message_.as.imu = &data_.imu; break;
-    case MAR_MSG_MOTION: message_.as.motion = &data_.motion; break;
+    case MAR_MSG_IMU:
+      message_.as.imu = &data_.imu;
+      break;
+    case MAR_MSG_MOTION:
+      message_.as.motion = &data_.motion;
+      break;
     case MAR_MSG_GESTURE: {
       mar_gesture_event& g = data_.gesture;
       g.name = g.name ? name_.c_str() : nullptr;
@@ -56,7 +64,8 @@ void owned_message::rebind() {
       data_.pose.rotations = reinterpret_cast<const double(*)[4]>(rotations_.data());
       message_.as.pose = &data_.pose;
       break;
-    default: message_.as.any = nullptr;
+    default:
+      message_.as.any = nullptr;
   }
 }
 

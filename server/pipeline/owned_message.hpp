@@ -30,10 +30,10 @@ class owned_message {
     mar_gesture_event gesture;
     mar_pose_frame pose;
   } data_{};
-  std::string name_;                            // gesture class name
-  std::vector<std::string> candidate_names_;    // gesture candidates
+  std::string name_;                          // gesture class name
+  std::vector<std::string> candidate_names_;  // gesture candidates
   std::vector<mar_gesture_candidate> candidates_;
-  std::vector<double> rotations_;               // pose, 4 per bone
+  std::vector<double> rotations_;  // pose, 4 per bone
 };
 
 }  // namespace marionette::pipeline

@@ -17,12 +17,18 @@ namespace asio = boost::asio;
 
 std::string_view to_string(stage_status s) {
   switch (s) {
-    case stage_status::ok: return "ok";
-    case stage_status::not_found: return "not_found";
-    case stage_status::bad_params: return "bad_params";
-    case stage_status::create_failed: return "create_failed";
-    case stage_status::start_failed: return "start_failed";
-    case stage_status::stopped: return "stopped";
+    case stage_status::ok:
+      return "ok";
+    case stage_status::not_found:
+      return "not_found";
+    case stage_status::bad_params:
+      return "bad_params";
+    case stage_status::create_failed:
+      return "create_failed";
+    case stage_status::start_failed:
+      return "start_failed";
+    case stage_status::stopped:
+      return "stopped";
   }
   return "unknown";
 }
@@ -38,11 +44,16 @@ stage_slot& slot_of(const mar_host* host) { return *static_cast<stage_slot*>(hos
 
 spdlog::level::level_enum to_spdlog(mar_log_level level) {
   switch (level) {
-    case MAR_LOG_TRACE: return spdlog::level::trace;
-    case MAR_LOG_DEBUG: return spdlog::level::debug;
-    case MAR_LOG_INFO: return spdlog::level::info;
-    case MAR_LOG_WARN: return spdlog::level::warn;
-    case MAR_LOG_ERROR: return spdlog::level::err;
+    case MAR_LOG_TRACE:
+      return spdlog::level::trace;
+    case MAR_LOG_DEBUG:
+      return spdlog::level::debug;
+    case MAR_LOG_INFO:
+      return spdlog::level::info;
+    case MAR_LOG_WARN:
+      return spdlog::level::warn;
+    case MAR_LOG_ERROR:
+      return spdlog::level::err;
   }
   return spdlog::level::info;
 }
@@ -73,7 +84,8 @@ bool message_type_known(mar_message_type t) { return t >= MAR_MSG_IMU && t <= MA
 
 }  // namespace
 
-pipeline::pipeline(config::pipeline_config config, std::filesystem::path config_file, std::filesystem::path data_dir)
+pipeline::pipeline(config::pipeline_config config, std::filesystem::path config_file,
+                   std::filesystem::path data_dir)
     : config_(std::move(config)), config_file_(std::move(config_file)), data_dir_(std::move(data_dir)) {}
 
 pipeline::~pipeline() { stop(); }
@@ -97,7 +109,8 @@ void pipeline::build(const registry::registry& reg) {
       slot.status = status;
       slot.reason = std::move(reason);
       if (slot.config.required) fail(slot, fmt::format("{}: {}", to_string(status), slot.reason));
-      spdlog::warn("[{}/{}] optional stage left out: {}: {}", name(), slot.config.id, to_string(status), slot.reason);
+      spdlog::warn("[{}/{}] optional stage left out: {}: {}", name(), slot.config.id, to_string(status),
+                   slot.reason);
     };
 
     slot.type = reg.find(slot.config.stage);
@@ -121,7 +134,8 @@ void pipeline::build(const registry::registry& reg) {
     std::error_code ec;
     std::filesystem::create_directories(slot.data_dir, ec);
     if (ec) {
-      set_failed(stage_status::create_failed, fmt::format("cannot create data dir {}: {}", slot.data_dir, ec.message()));
+      set_failed(stage_status::create_failed,
+                 fmt::format("cannot create data dir {}: {}", slot.data_dir, ec.message()));
       continue;
     }
 
@@ -358,10 +372,12 @@ json pipeline::describe() const {
         {"last_error", c.last_error.empty() ? json(nullptr) : json(c.last_error)},
     });
   }
-  return {{"name", config_.name},
-          {"running", running_.load()},
-          {"stages", std::move(stages)},
-          {"queue", {{"pending", pending_.load()}, {"limit", config_.queue_limit}, {"dropped", queue_dropped_.load()}}}};
+  return {
+      {"name", config_.name},
+      {"running", running_.load()},
+      {"stages", std::move(stages)},
+      {"queue",
+       {{"pending", pending_.load()}, {"limit", config_.queue_limit}, {"dropped", queue_dropped_.load()}}}};
 }
 
 }  // namespace marionette::pipeline

@@ -8,9 +8,9 @@
 
 #include <marionette/plugin.h>
 
+#include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <atomic>
 #include <filesystem>
 #include <functional>
 #include <memory>

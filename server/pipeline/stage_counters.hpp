@@ -13,7 +13,7 @@ namespace marionette::pipeline {
 
 struct counters_snapshot {
   uint64_t received = 0, emitted = 0, dropped = 0, errors = 0;
-  double received_rate = 0, emitted_rate = 0;  // per second, over the last rate window
+  double received_rate = 0, emitted_rate = 0;                     // per second, over the last rate window
   std::map<std::pair<std::string, std::string>, uint64_t> named;  // (name, reason) -> count
   std::map<std::string, double> gauges;
   std::string last_error;

@@ -14,33 +14,48 @@ using nlohmann::json;
 
 std::string_view to_string(module_status s) {
   switch (s) {
-    case module_status::ok: return "ok";
-    case module_status::not_found: return "not_found";
-    case module_status::load_failed: return "load_failed";
-    case module_status::missing_entry: return "missing_entry";
-    case module_status::incompatible_abi: return "incompatible_abi";
-    case module_status::init_failed: return "init_failed";
-    case module_status::no_factory: return "no_factory";
+    case module_status::ok:
+      return "ok";
+    case module_status::not_found:
+      return "not_found";
+    case module_status::load_failed:
+      return "load_failed";
+    case module_status::missing_entry:
+      return "missing_entry";
+    case module_status::incompatible_abi:
+      return "incompatible_abi";
+    case module_status::init_failed:
+      return "init_failed";
+    case module_status::no_factory:
+      return "no_factory";
   }
   return "unknown";
 }
 
 std::string_view to_string(stage_type_status s) {
   switch (s) {
-    case stage_type_status::ok: return "ok";
-    case stage_type_status::duplicate: return "duplicate";
-    case stage_type_status::bad_schema: return "bad_schema";
+    case stage_type_status::ok:
+      return "ok";
+    case stage_type_status::duplicate:
+      return "duplicate";
+    case stage_type_status::bad_schema:
+      return "bad_schema";
   }
   return "unknown";
 }
 
 std::string_view to_string(mar_stage_kind k) {
   switch (k) {
-    case MAR_KIND_SENSOR: return "sensor";
-    case MAR_KIND_FUSION: return "fusion";
-    case MAR_KIND_RECOGNIZER: return "recognizer";
-    case MAR_KIND_SYNTHESIZER: return "synthesizer";
-    case MAR_KIND_SINK: return "sink";
+    case MAR_KIND_SENSOR:
+      return "sensor";
+    case MAR_KIND_FUSION:
+      return "fusion";
+    case MAR_KIND_RECOGNIZER:
+      return "recognizer";
+    case MAR_KIND_SYNTHESIZER:
+      return "synthesizer";
+    case MAR_KIND_SINK:
+      return "sink";
   }
   return "unknown";
 }

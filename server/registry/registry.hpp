@@ -46,7 +46,7 @@ struct stage_type {
   nlohmann::json schema;  // parsed params_schema
   uint32_t accepts = 0;
   uint32_t emits = 0;
-  uint32_t index = 0;     // in the module's factory
+  uint32_t index = 0;  // in the module's factory
   stage_type_status status = stage_type_status::ok;
   std::string reason;
   const module_record* module = nullptr;

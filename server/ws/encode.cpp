@@ -99,12 +99,9 @@ std::string encode_skeleton(const mar_skeleton* skeleton, std::string_view pipel
   nlohmann::json topic_list = nlohmann::json::array();
   for (const char* name : {"pose", "gesture", "motion", "imu"})
     if (topics_to_string(topics).find(name) != std::string::npos) topic_list.push_back(name);
-  return nlohmann::json{{"type", "skeleton"},
-                        {"pipeline", pipeline},
-                        {"bones", std::move(bones)},
-                        {"topics", std::move(topic_list)},
-                        {"quaternion_order", "xyzw"},
-                        {"frame", "right-handed, +Y up, metres, facing +Z"}}
+  return nlohmann::json{{"type", "skeleton"},         {"pipeline", pipeline},
+                        {"bones", std::move(bones)},  {"topics", std::move(topic_list)},
+                        {"quaternion_order", "xyzw"}, {"frame", "right-handed, +Y up, metres, facing +Z"}}
       .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
@@ -146,11 +143,16 @@ std::string pose_encoder::encode(const mar_pose_frame& f) {
 
 std::string_view to_string(mar_gesture_kind kind) {
   switch (kind) {
-    case MAR_GESTURE_START: return "start";
-    case MAR_GESTURE_END: return "end";
-    case MAR_GESTURE_PARTIAL: return "partial";
-    case MAR_GESTURE_RECOGNIZED: return "recognized";
-    case MAR_GESTURE_REJECTED: return "rejected";
+    case MAR_GESTURE_START:
+      return "start";
+    case MAR_GESTURE_END:
+      return "end";
+    case MAR_GESTURE_PARTIAL:
+      return "partial";
+    case MAR_GESTURE_RECOGNIZED:
+      return "recognized";
+    case MAR_GESTURE_REJECTED:
+      return "rejected";
   }
   return "unknown";
 }

@@ -52,11 +52,20 @@ void hub::broadcast(topic t, std::shared_ptr<const std::string> text, bool is_po
 void hub::on_message(const mar_message& m) {
   topic t;
   switch (m.type) {
-    case MAR_MSG_POSE: t = topic::pose; break;
-    case MAR_MSG_GESTURE: t = topic::gesture; break;
-    case MAR_MSG_MOTION: t = topic::motion; break;
-    case MAR_MSG_IMU: t = topic::imu; break;
-    default: return;
+    case MAR_MSG_POSE:
+      t = topic::pose;
+      break;
+    case MAR_MSG_GESTURE:
+      t = topic::gesture;
+      break;
+    case MAR_MSG_MOTION:
+      t = topic::motion;
+      break;
+    case MAR_MSG_IMU:
+      t = topic::imu;
+      break;
+    default:
+      return;
   }
   // A stage that switches skeletons announces the new one to everybody first.
   if (m.type == MAR_MSG_POSE && m.as.pose->skeleton) {
@@ -84,11 +93,20 @@ void hub::on_message(const mar_message& m) {
   if (!wanted) return;
   std::string text;
   switch (m.type) {
-    case MAR_MSG_POSE: text = poses_.encode(*m.as.pose); break;
-    case MAR_MSG_GESTURE: text = encode_gesture(*m.as.gesture); break;
-    case MAR_MSG_MOTION: text = encode_motion(*m.as.motion); break;
-    case MAR_MSG_IMU: text = encode_imu(*m.as.imu); break;
-    default: return;
+    case MAR_MSG_POSE:
+      text = poses_.encode(*m.as.pose);
+      break;
+    case MAR_MSG_GESTURE:
+      text = encode_gesture(*m.as.gesture);
+      break;
+    case MAR_MSG_MOTION:
+      text = encode_motion(*m.as.motion);
+      break;
+    case MAR_MSG_IMU:
+      text = encode_imu(*m.as.imu);
+      break;
+    default:
+      return;
   }
   encoded_.fetch_add(1, std::memory_order_relaxed);
   broadcast(t, std::make_shared<const std::string>(std::move(text)), m.type == MAR_MSG_POSE);
@@ -99,7 +117,8 @@ void hub::sweep(double now) {
   {
     std::lock_guard lock(mutex_);
     for (const auto& w : sessions_)
-      if (auto s = w.lock(); s && s->write_blocked_for(now) > settings_.stall_timeout) stalled.push_back(std::move(s));
+      if (auto s = w.lock(); s && s->write_blocked_for(now) > settings_.stall_timeout)
+        stalled.push_back(std::move(s));
   }
   for (const auto& s : stalled) {
     stalled_closed.fetch_add(1);

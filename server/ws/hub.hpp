@@ -23,10 +23,10 @@ class session;
 struct hub_stats {
   uint64_t clients = 0;
   uint64_t connected_total = 0;
-  uint64_t frames_sent = 0;      // messages written to clients
-  uint64_t poses_replaced = 0;   // poses a slow client never got because a newer one came
-  uint64_t queue_dropped = 0;    // gesture/other messages dropped from a full client queue
-  uint64_t stalled_closed = 0;   // clients closed because a write stayed blocked
+  uint64_t frames_sent = 0;     // messages written to clients
+  uint64_t poses_replaced = 0;  // poses a slow client never got because a newer one came
+  uint64_t queue_dropped = 0;   // gesture/other messages dropped from a full client queue
+  uint64_t stalled_closed = 0;  // clients closed because a write stayed blocked
   uint64_t messages_encoded = 0;
 };
 
@@ -66,7 +66,7 @@ class hub {
   std::vector<std::weak_ptr<session>> sessions_;
   const mar_skeleton* skeleton_ = nullptr;
   std::atomic<uint64_t> connected_total_{0}, encoded_{0};
-  pose_encoder poses_;                   // pipeline thread only
+  pose_encoder poses_;  // pipeline thread only
 };
 
 }  // namespace marionette::ws

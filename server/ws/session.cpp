@@ -20,7 +20,8 @@ double monotonic_now() {
 }
 }  // namespace
 
-session::session(boost::asio::ip::tcp::socket&& socket, hub& owner, unsigned topics, std::shared_ptr<void> token)
+session::session(boost::asio::ip::tcp::socket&& socket, hub& owner, unsigned topics,
+                 std::shared_ptr<void> token)
     : ws_(std::move(socket)), hub_(owner), topics_(topics), token_(std::move(token)) {}
 
 session::~session() = default;
@@ -67,12 +68,14 @@ void session::on_read(beast::error_code ec, std::size_t) {
 
 void session::handle_control(const std::string& text) {
   const auto reply = [this](const nlohmann::json& j) {
-    offer(std::make_shared<const std::string>(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)),
-          false);
+    offer(
+        std::make_shared<const std::string>(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)),
+        false);
   };
   nlohmann::json msg = nlohmann::json::parse(text, nullptr, false);
   if (msg.is_discarded() || !msg.is_object() || !msg.contains("type") || !msg["type"].is_string())
-    return reply({{"type", "error"}, {"error", "invalid control message"}, {"detail", "expected {\"type\": ...}"}});
+    return reply(
+        {{"type", "error"}, {"error", "invalid control message"}, {"detail", "expected {\"type\": ...}"}});
   const std::string type = msg["type"].get<std::string>();
   if (type == "ping") return reply({{"type", "pong"}, {"t", msg.value("t", nlohmann::json(nullptr))}});
   if (type == "subscribe") {
@@ -125,7 +128,8 @@ void session::do_write() {
   }
   write_started_ = monotonic_now();
   ws_.text(true);
-  ws_.async_write(boost::asio::buffer(*writing_), beast::bind_front_handler(&session::on_write, shared_from_this()));
+  ws_.async_write(boost::asio::buffer(*writing_),
+                  beast::bind_front_handler(&session::on_write, shared_from_this()));
 }
 
 void session::on_write(beast::error_code ec, std::size_t) {

@@ -5,11 +5,11 @@
 // Thread-safety: offer() and close calls from any thread; the rest on the strand.
 #pragma once
 
+#include <atomic>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
-#include <atomic>
 #include <deque>
 #include <memory>
 #include <mutex>

@@ -52,7 +52,8 @@ TEST(Daemon, HealthPluginsAndPipelineCountersAdvance) {
   EXPECT_EQ(second["stages"][0]["params"]["rate_hz"], 200);  // effective params shown
   EXPECT_EQ(second["stages"][1]["params"]["gesture_every"], 50);
   EXPECT_GT(stage_counter(second, "sensor", "emitted"), stage_counter(first, "sensor", "emitted"));
-  EXPECT_GT(stage_counter(second, "synthesizer", "received"), stage_counter(first, "synthesizer", "received"));
+  EXPECT_GT(stage_counter(second, "synthesizer", "received"),
+            stage_counter(first, "synthesizer", "received"));
   EXPECT_EQ(stage_counter(second, "synthesizer", "errors"), 0u);
 }
 
@@ -132,7 +133,8 @@ TEST(Daemon, ErrorsHaveTheRightStatusAndBody) {
   EXPECT_EQ(r.json()["error"], "invalid JSON");
   EXPECT_NE(r.json()["detail"].get<std::string>().find("parse error"), std::string::npos);
 
-  r = http_request(d.port(), "POST", "/api/test/echo/a", "x=1", {{"Content-Type", "application/x-www-form-urlencoded"}});
+  r = http_request(d.port(), "POST", "/api/test/echo/a", "x=1",
+                   {{"Content-Type", "application/x-www-form-urlencoded"}});
   EXPECT_EQ(r.status, 415u);
   EXPECT_EQ(r.json()["error"], "unsupported content type");
 
@@ -141,7 +143,8 @@ TEST(Daemon, ErrorsHaveTheRightStatusAndBody) {
   EXPECT_EQ(r.json()["name"], "a b");
   EXPECT_EQ(r.json()["body"]["x"], 1);
 
-  const std::string big_header = "GET /api/health HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(9000, 'a') + "\r\n\r\n";
+  const std::string big_header =
+      "GET /api/health HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(9000, 'a') + "\r\n\r\n";
   EXPECT_EQ(raw_exchange(d.port(), big_header).rfind("HTTP/1.1 431 ", 0), 0u);
   const std::string garbage = raw_exchange(d.port(), "NOT HTTP AT ALL\r\n\r\n");
   EXPECT_EQ(garbage.rfind("HTTP/1.1 400 Bad Request\r\n", 0), 0u) << garbage;
@@ -158,10 +161,14 @@ TEST(Daemon, ApiTokenGuardsMutatingRequestsOnly) {
   EXPECT_EQ(r.status, 401u);
   EXPECT_EQ(r.json()["error"], "missing or wrong API token");
   EXPECT_EQ(r.headers.at("www-authenticate"), "Bearer realm=\"marionette\"");
-  EXPECT_EQ(http_request(d.port(), "POST", "/api/test/echo/a", "{}", {{"Authorization", "Bearer wrong-token!"}}).status,
-            401u);
-  EXPECT_EQ(http_request(d.port(), "POST", "/api/test/echo/a", "{}", {{"Authorization", "Bearer s3cret-token"}}).status,
-            201u);
+  EXPECT_EQ(
+      http_request(d.port(), "POST", "/api/test/echo/a", "{}", {{"Authorization", "Bearer wrong-token!"}})
+          .status,
+      401u);
+  EXPECT_EQ(
+      http_request(d.port(), "POST", "/api/test/echo/a", "{}", {{"Authorization", "Bearer s3cret-token"}})
+          .status,
+      201u);
   EXPECT_EQ(http_get(d.port(), "/api/test/state").status, 200u);
   EXPECT_EQ(http_get(d.port(), "/api/pipeline").status, 200u);
 }
@@ -204,9 +211,11 @@ TEST(Daemon, WebSocketSendsSkeletonThenPosesAndGestures) {
 
 TEST(Daemon, WebSocketTopicsAndControlMessages) {
   daemon_process d(test_config(streaming_pipeline()));
-  EXPECT_EQ(http_request(d.port(), "GET", "/ws?topics=video",
-                         "", {{"Connection", "Upgrade"}, {"Upgrade", "websocket"}, {"Sec-WebSocket-Version", "13"},
-                              {"Sec-WebSocket-Key", "dGhlIHNhbXBsZSBub25jZQ=="}})
+  EXPECT_EQ(http_request(d.port(), "GET", "/ws?topics=video", "",
+                         {{"Connection", "Upgrade"},
+                          {"Upgrade", "websocket"},
+                          {"Sec-WebSocket-Version", "13"},
+                          {"Sec-WebSocket-Key", "dGhlIHNhbXBsZSBub25jZQ=="}})
                 .status,
             400u);
 
@@ -260,7 +269,8 @@ delivery measure(ws_client& c, std::chrono::milliseconds span) {
     last_seq = (*m)["seq"];
     ++d.received;
   }
-  if (last_seq >= first_seq && first_seq) d.share = static_cast<double>(d.received) / static_cast<double>(last_seq - first_seq + 1);
+  if (last_seq >= first_seq && first_seq)
+    d.share = static_cast<double>(d.received) / static_cast<double>(last_seq - first_seq + 1);
   return d;
 }
 
@@ -320,7 +330,8 @@ TEST(Daemon, BadConfigStopsStartUpNamingFileAndField) {
   std::ofstream(path) << R"({"server": {"port": "eighty"}})";
   const auto r = run_marionette({"serve", "--config", path.string()});
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find(path.string() + ": server.port: expected integer, got string"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(path.string() + ": server.port: expected integer, got string"), std::string::npos)
+      << r.err;
 }
 
 TEST(Daemon, AMissingOrMisconfiguredStageStopsStartUp) {
@@ -330,7 +341,8 @@ TEST(Daemon, AMissingOrMisconfiguredStageStopsStartUp) {
   std::ofstream(path) << cfg.dump();
   auto r = run_marionette({"serve", "--config", path.string()});
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find(path.string() + ": pipeline[0] (stage \"sensor\", sensor.nowhere): not_found"), std::string::npos)
+  EXPECT_NE(r.err.find(path.string() + ": pipeline[0] (stage \"sensor\", sensor.nowhere): not_found"),
+            std::string::npos)
       << r.err;
 
   cfg = test_config(streaming_pipeline());

@@ -15,12 +15,16 @@ using nlohmann::json;
 class test_source final : public marionette::sdk::stage {
  public:
   static constexpr marionette::sdk::stage_info info{
-      "test.source", MAR_KIND_SENSOR, "1.0.0", "emits a known sequence of IMU samples",
+      "test.source",
+      MAR_KIND_SENSOR,
+      "1.0.0",
+      "emits a known sequence of IMU samples",
       R"({"type":"object","additionalProperties":false,"properties":{
           "rate_hz":{"type":"number","exclusiveMinimum":0,"maximum":100000,"default":100},
           "count":{"type":"integer","minimum":0,"default":0},
           "gyro_z":{"type":"number","default":0.5}}})",
-      0, MAR_MASK(MAR_MSG_IMU)};
+      0,
+      MAR_MASK(MAR_MSG_IMU)};
 
   test_source(host_ref host, const json& params)
       : stage(host),
@@ -64,7 +68,8 @@ class test_source final : public marionette::sdk::stage {
   std::thread thread_;
 };
 
-const mar_bone poser_bones[3] = {{"hips", -1, {0, 1, 0}}, {"spine", 0, {0, 0.1, 0}}, {"head", 1, {0, 0.5, 0}}};
+const mar_bone poser_bones[3] = {
+    {"hips", -1, {0, 1, 0}}, {"spine", 0, {0, 0.1, 0}}, {"head", 1, {0, 0.5, 0}}};
 const mar_skeleton poser_skeleton{3, poser_bones};
 const mar_skeleton* poser_skeleton_of(const mar_stage*) { return &poser_skeleton; }
 const mar_skeleton_extension poser_skeleton_ext{&poser_skeleton_of};
@@ -74,19 +79,27 @@ const mar_skeleton_extension poser_skeleton_ext{&poser_skeleton_of};
 class test_poser final : public marionette::sdk::stage {
  public:
   static constexpr marionette::sdk::stage_info info{
-      "test.poser", MAR_KIND_SYNTHESIZER, "1.0.0", "poses a tiny skeleton from IMU samples",
+      "test.poser",
+      MAR_KIND_SYNTHESIZER,
+      "1.0.0",
+      "poses a tiny skeleton from IMU samples",
       R"({"type":"object","additionalProperties":false,"properties":{
           "gesture_every":{"type":"integer","minimum":0,"default":0}}})",
-      MAR_MASK(MAR_MSG_IMU) | MAR_MASK(MAR_MSG_MOTION), MAR_MASK(MAR_MSG_POSE) | MAR_MASK(MAR_MSG_GESTURE)};
+      MAR_MASK(MAR_MSG_IMU) | MAR_MASK(MAR_MSG_MOTION),
+      MAR_MASK(MAR_MSG_POSE) | MAR_MASK(MAR_MSG_GESTURE)};
 
-  test_poser(host_ref host, const json& params) : stage(host), gesture_every_(params["gesture_every"].get<uint64_t>()) {
+  test_poser(host_ref host, const json& params)
+      : stage(host), gesture_every_(params["gesture_every"].get<uint64_t>()) {
     rest().add("GET", "/api/test/state", false, [this](const marionette::sdk::http_request&) {
       return marionette::sdk::http_response::json({{"samples", samples_}, {"last_t", last_t_}});
     });
-    rest().add("POST", "/api/test/echo/{name}", true, [](const marionette::sdk::http_request& r) {
-      json body = r.json();
-      return marionette::sdk::http_response::json({{"name", r.param("name")}, {"body", body}}, 201);
-    }, "application/json");
+    rest().add(
+        "POST", "/api/test/echo/{name}", true,
+        [](const marionette::sdk::http_request& r) {
+          json body = r.json();
+          return marionette::sdk::http_response::json({{"name", r.param("name")}, {"body", body}}, 201);
+        },
+        "application/json");
   }
 
   mar_status process(const mar_message& m) override {
@@ -144,12 +157,17 @@ class test_poser final : public marionette::sdk::stage {
 class test_failing final : public marionette::sdk::stage {
  public:
   static constexpr marionette::sdk::stage_info info{
-      "test.failing", MAR_KIND_SINK, "1.0.0", "fails on purpose",
+      "test.failing",
+      MAR_KIND_SINK,
+      "1.0.0",
+      "fails on purpose",
       R"({"type":"object","additionalProperties":false,"required":["fail_in"],"properties":{
           "fail_in":{"enum":["create","start","process","never"]}}})",
-      MAR_MASK(MAR_MSG_IMU) | MAR_MASK(MAR_MSG_POSE), 0};
+      MAR_MASK(MAR_MSG_IMU) | MAR_MASK(MAR_MSG_POSE),
+      0};
 
-  test_failing(host_ref host, const json& params) : stage(host), where_(params["fail_in"].get<std::string>()) {
+  test_failing(host_ref host, const json& params)
+      : stage(host), where_(params["fail_in"].get<std::string>()) {
     if (where_ == "create") throw marionette::sdk::bad_params("fail_in: asked to fail in create");
   }
   void start() override {
@@ -166,4 +184,5 @@ class test_failing final : public marionette::sdk::stage {
 
 }  // namespace
 
-MARIONETTE_DEFINE_PLUGIN(test_stages_entry, "marionette-test-stages", "1.0.0", test_source, test_poser, test_failing)
+MARIONETTE_DEFINE_PLUGIN(test_stages_entry, "marionette-test-stages", "1.0.0", test_source, test_poser,
+                         test_failing)

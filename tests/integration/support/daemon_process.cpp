@@ -34,8 +34,7 @@ fs::path temp_root() {
 
 fs::path fresh_dir() {
   static std::atomic<int> n{0};
-  fs::path d = temp_root() /
-               ("marionette-it-" + std::to_string(::getpid()) + "-" + std::to_string(n++));
+  fs::path d = temp_root() / ("marionette-it-" + std::to_string(::getpid()) + "-" + std::to_string(n++));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -67,7 +66,8 @@ daemon_process::daemon_process(const json& config, std::vector<std::string> extr
   json cfg = config;
   if (!cfg.contains("server")) cfg["server"] = json::object();
   cfg["server"]["data_dir"] = (dir_ / "data").string();
-  if (!cfg["server"].contains("web_root")) cfg["server"]["web_root"] = std::string(MARIONETTE_SOURCE_DIR) + "/web";
+  if (!cfg["server"].contains("web_root"))
+    cfg["server"]["web_root"] = std::string(MARIONETTE_SOURCE_DIR) + "/web";
   std::ofstream(dir_ / "config.json") << cfg.dump(2);
 
   int out[2];
@@ -78,7 +78,8 @@ daemon_process::daemon_process(const json& config, std::vector<std::string> extr
     const int err = ::open((dir_ / "stderr.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(err, 2);
     ::close(out[0]);
-    std::vector<std::string> args = {binary, "serve", "--config", (dir_ / "config.json").string(), "--port", "0"};
+    std::vector<std::string> args = {binary,   "serve", "--config", (dir_ / "config.json").string(),
+                                     "--port", "0"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
@@ -131,7 +132,8 @@ int daemon_process::stop(int sig, std::chrono::milliseconds timeout, std::chrono
     if (::waitpid(pid_, &status, WNOHANG) == pid_) {
       pid_ = -1;
       if (elapsed)
-        *elapsed = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
+        *elapsed =
+            std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0);
       return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -176,8 +178,8 @@ run_result run_marionette(const std::vector<std::string>& args, std::chrono::sec
           read_all(dir / "err")};
 }
 
-http_result http_request(uint16_t port, const std::string& method, const std::string& target, const std::string& body,
-                         std::map<std::string, std::string> headers) {
+http_result http_request(uint16_t port, const std::string& method, const std::string& target,
+                         const std::string& body, std::map<std::string, std::string> headers) {
   asio::io_context ioc;
   tcp::socket socket(ioc);
   socket.connect({asio::ip::make_address("127.0.0.1"), port});
@@ -185,7 +187,8 @@ http_result http_request(uint16_t port, const std::string& method, const std::st
   beast::http::request<beast::http::string_body> req{beast::http::string_to_verb(method), target, 11};
   req.set(beast::http::field::host, "127.0.0.1");
   for (const auto& [k, v] : headers) req.set(k, v);
-  if (!body.empty() && !headers.count("Content-Type")) req.set(beast::http::field::content_type, "application/json");
+  if (!body.empty() && !headers.count("Content-Type"))
+    req.set(beast::http::field::content_type, "application/json");
   req.body() = body;
   req.prepare_payload();
   beast::http::write(socket, req);

@@ -49,7 +49,8 @@ struct run_result {
   int status;
   std::string out, err;
 };
-run_result run_marionette(const std::vector<std::string>& args, std::chrono::seconds timeout = std::chrono::seconds(30));
+run_result run_marionette(const std::vector<std::string>& args,
+                          std::chrono::seconds timeout = std::chrono::seconds(30));
 
 struct http_result {
   unsigned status = 0;
@@ -61,7 +62,9 @@ struct http_result {
 // One HTTP/1.1 request over a fresh connection.
 http_result http_request(uint16_t port, const std::string& method, const std::string& target,
                          const std::string& body = "", std::map<std::string, std::string> headers = {});
-inline http_result http_get(uint16_t port, const std::string& target) { return http_request(port, "GET", target); }
+inline http_result http_get(uint16_t port, const std::string& target) {
+  return http_request(port, "GET", target);
+}
 
 // Sends raw bytes and returns everything the server sends back until it closes (or timeout).
 std::string raw_exchange(uint16_t port, const std::string& bytes,
@@ -92,7 +95,8 @@ template <class Pred>
 std::optional<nlohmann::json> read_until(ws_client& c, std::chrono::milliseconds within, Pred pred) {
   const auto deadline = std::chrono::steady_clock::now() + within;
   while (std::chrono::steady_clock::now() < deadline) {
-    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     auto m = c.read_json(std::max(left, std::chrono::milliseconds(1)));
     if (!m) return std::nullopt;
     if (pred(*m)) return m;

@@ -54,14 +54,16 @@ TEST(Config, EachKindOfBadConfigHasItsExactMessage) {
   EXPECT_EQ(error_of(R"({"sever": {}})"), "config/test.json: sever: unknown field");
   EXPECT_EQ(error_of(R"({"server": {"port": "8080"}})"),
             "config/test.json: server.port: expected integer, got string");
-  EXPECT_EQ(error_of(R"({"server": {"port": 70000}})"), "config/test.json: server.port: must be <= 65535, got 70000");
+  EXPECT_EQ(error_of(R"({"server": {"port": 70000}})"),
+            "config/test.json: server.port: must be <= 65535, got 70000");
   EXPECT_EQ(error_of(R"({"server": {"api_token": "short"}})"),
             "config/test.json: server.api_token: must be at least 8 characters long");
   EXPECT_EQ(error_of(R"({"server": {"websocket": {"stall_timeout": 0}}})"),
             "config/test.json: server.websocket.stall_timeout: must be > 0, got 0");
   EXPECT_EQ(error_of(R"({"plugin_dirs": "build/plugins"})"),
             "config/test.json: plugin_dirs: expected array, got string");
-  EXPECT_EQ(error_of(R"({"pipeline": [{"stage": "sensor.tcp"}]})"), "config/test.json: pipeline[0].id: is required");
+  EXPECT_EQ(error_of(R"({"pipeline": [{"stage": "sensor.tcp"}]})"),
+            "config/test.json: pipeline[0].id: is required");
   EXPECT_EQ(error_of(R"({"pipeline": [{"id": "s", "stage": "Sensor TCP"}]})"),
             "config/test.json: pipeline[0].stage: \"Sensor TCP\" does not match the pattern "
             "\"^[a-z0-9_]+(\\\\.[a-z0-9_]+)+$\"");

@@ -28,7 +28,7 @@ TEST(Encode, PoseFollowsTheWireContract) {
   EXPECT_EQ(j["seq"], 42);
   EXPECT_EQ(j["t"].get<double>(), 12.345678901234);  // time survives exactly, for latency matching
   EXPECT_EQ(j["root"], json({0, 0.95, 0}));
-  EXPECT_EQ(j["q"]["hips"], json({0, 0, 0, 1}));         // x y z w on the wire
+  EXPECT_EQ(j["q"]["hips"], json({0, 0, 0, 1}));  // x y z w on the wire
   EXPECT_EQ(j["q"]["head"], json({0, 0.7071, 0, 0.7071}));
 }
 

@@ -66,11 +66,13 @@ TEST(JsonSchema, IntegerValuedNumbersAreIntegers) {
 }
 
 TEST(JsonSchema, OneOfPicksTheSingleMatchingForm) {
-  const json schema = json::parse(R"({"oneOf": [{"enum": ["realtime", "max"]}, {"type": "number", "exclusiveMinimum": 0}]})");
+  const json schema =
+      json::parse(R"({"oneOf": [{"enum": ["realtime", "max"]}, {"type": "number", "exclusiveMinimum": 0}]})");
   EXPECT_EQ(error_of(schema, "max"), "ok");
   EXPECT_EQ(error_of(schema, 2.5), "ok");
-  EXPECT_EQ(error_of(schema, -1, "rate"),
-            "rate: matches none of the 2 allowed forms (first: must be one of \"realtime\", \"max\", got -1)");
+  EXPECT_EQ(
+      error_of(schema, -1, "rate"),
+      "rate: matches none of the 2 allowed forms (first: must be one of \"realtime\", \"max\", got -1)");
 }
 
 TEST(JsonSchema, RootErrorsNameTheRoot) {

@@ -20,7 +20,8 @@ config::pipeline_config make_config(const std::string& stages_json) {
 }
 
 std::string startup_error_of(const std::string& stages_json, const registry::registry& reg) {
-  pipeline::pipeline p(make_config(stages_json), "test.json", ::testing::TempDir() + "marionette-pipeline-test");
+  pipeline::pipeline p(make_config(stages_json), "test.json",
+                       ::testing::TempDir() + "marionette-pipeline-test");
   try {
     p.build(reg);
     p.start();
@@ -43,13 +44,17 @@ TEST_F(PipelineTest, RequiredStageFailuresStopStartUpNamingFileStageAndReason) {
             "test.json: pipeline[0] (stage \"s\", test.source): bad_params: pipeline[0].params.rate_hz: "
             "expected number, got string");
   EXPECT_EQ(startup_error_of(R"([{"id": "s", "stage": "test.source", "params": {"rate": 1}}])", reg_),
-            "test.json: pipeline[0] (stage \"s\", test.source): bad_params: pipeline[0].params.rate: unknown field");
+            "test.json: pipeline[0] (stage \"s\", test.source): bad_params: pipeline[0].params.rate: unknown "
+            "field");
   EXPECT_EQ(startup_error_of(R"([{"id": "x", "stage": "sensor.nothing"}])", reg_),
-            "test.json: pipeline[0] (stage \"x\", sensor.nothing): not_found: no loaded plugin provides this stage");
-  EXPECT_EQ(startup_error_of(R"([{"id": "f", "stage": "test.failing", "params": {"fail_in": "create"}}])", reg_),
-            "test.json: pipeline[0] (stage \"f\", test.failing): bad_params: fail_in: asked to fail in create");
-  EXPECT_EQ(startup_error_of(R"([{"id": "f", "stage": "test.failing", "params": {"fail_in": "start"}}])", reg_),
-            "test.json: pipeline[0] (stage \"f\", test.failing): start_failed: asked to fail in start");
+            "test.json: pipeline[0] (stage \"x\", sensor.nothing): not_found: no loaded plugin provides this "
+            "stage");
+  EXPECT_EQ(
+      startup_error_of(R"([{"id": "f", "stage": "test.failing", "params": {"fail_in": "create"}}])", reg_),
+      "test.json: pipeline[0] (stage \"f\", test.failing): bad_params: fail_in: asked to fail in create");
+  EXPECT_EQ(
+      startup_error_of(R"([{"id": "f", "stage": "test.failing", "params": {"fail_in": "start"}}])", reg_),
+      "test.json: pipeline[0] (stage \"f\", test.failing): start_failed: asked to fail in start");
 }
 
 TEST_F(PipelineTest, OptionalStagesThatFailAreLeftOutWithTheirStatus) {
@@ -90,10 +95,10 @@ TEST_F(PipelineTest, MessagesFlowDownstreamAndAreCounted) {
 
   const auto& st = p.stages();
   EXPECT_EQ(st[0]->counters.emitted.load(), 50u);
-  EXPECT_EQ(st[1]->counters.received.load(), 50u);       // IMU samples
-  EXPECT_EQ(st[1]->counters.emitted.load(), 55u);        // 50 poses + 5 gestures
-  EXPECT_EQ(st[2]->counters.received.load(), 100u);      // 50 IMU + 50 poses (it accepts both)
-  EXPECT_EQ(st[2]->counters.errors.load(), 100u);        // and fails on each
+  EXPECT_EQ(st[1]->counters.received.load(), 50u);   // IMU samples
+  EXPECT_EQ(st[1]->counters.emitted.load(), 55u);    // 50 poses + 5 gestures
+  EXPECT_EQ(st[2]->counters.received.load(), 100u);  // 50 IMU + 50 poses (it accepts both)
+  EXPECT_EQ(st[2]->counters.errors.load(), 100u);    // and fails on each
   EXPECT_EQ(st[2]->counters.snapshot().last_error, "asked to fail in process");
   std::lock_guard lock(m);
   EXPECT_EQ(seen.size(), 105u);

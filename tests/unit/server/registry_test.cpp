@@ -26,11 +26,13 @@ TEST(Registry, EachBrokenModuleGetsItsStatus) {
     module_status status;
     const char* reason_start;
   } cases[] = {
-      {"broken_no_entry.so", module_status::missing_entry, "the module does not export marionette_plugin_entry"},
+      {"broken_no_entry.so", module_status::missing_entry,
+       "the module does not export marionette_plugin_entry"},
       {"broken_newer_minor.so", module_status::incompatible_abi, "built for ABI 1.1, host has 1.0"},
       {"broken_other_major.so", module_status::incompatible_abi, "built for ABI 2.0, host has 1.0"},
       {"broken_init_fails.so", module_status::init_failed, "init() returned false"},
-      {"broken_no_factory.so", module_status::no_factory, "get_factory(\"marionette.stage-factory/1\") returned nothing"},
+      {"broken_no_factory.so", module_status::no_factory,
+       "get_factory(\"marionette.stage-factory/1\") returned nothing"},
       {"missing.so", module_status::not_found, "no such file"},
   };
   for (const auto& c : cases) {

@@ -47,8 +47,8 @@ TEST_F(StaticFilesTest, ServesFilesWithTypesAndCaching) {
 }
 
 TEST_F(StaticFilesTest, RefusesEverythingOutsideTheRoot) {
-  for (const char* path : {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt", "/js/%2E%2E/%2E%2E/secret.txt",
-                           "/..%2fsecret.txt", "/nothing.html"}) {
+  for (const char* path : {"/../secret.txt", "/js/../../secret.txt", "/%2e%2e/secret.txt",
+                           "/js/%2E%2E/%2E%2E/secret.txt", "/..%2fsecret.txt", "/nothing.html"}) {
     const auto r = get(path);
     EXPECT_EQ(r.result(), beast_http::status::not_found) << path;
     EXPECT_EQ(r.body().find("do not serve"), std::string::npos) << path;

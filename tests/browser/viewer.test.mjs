@@ -2,6 +2,8 @@
 // rendered scene, gesture events, authoring over REST, reconnection after a restart, frame rate.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import path from 'node:path';
 import { chromium } from 'playwright-core';
 import { start_daemon, stop_daemon } from './daemon.mjs';
 
@@ -114,8 +116,9 @@ test('a template recorded and a mapping created through the page show up over RE
   // an API error reaches the user: recording into a bad name
   await page.fill('#tpl-name', 'bad name!');
   await page.click('#tpl-record');
-  await page.waitForSelector('#errors .error', { timeout: 5000 });
-  assert.match(await page.locator('#errors .error').last().textContent(), /record: 4\d\d /);
+  const error = page.locator('#errors .error', { hasText: 'record:' });
+  await error.waitFor({ timeout: 5000 });
+  assert.match(await error.last().textContent(), /record: 4\d\d /);
 
   await page.click('#tabs button[data-tab="mappings"]');
   await page.click('#map-new');
@@ -203,4 +206,43 @@ test('the page recovers after the daemon restarts', async () => {
   await page.click('#tabs button[data-tab="templates"]');
   await page.waitForSelector('#tpl-table tr[data-name="browser-renamed"]', { timeout: 5000 });
   assert.deepEqual(console_errors.filter((e) => !/WebSocket|ERR_CONNECTION_REFUSED|Failed to load resource/.test(e)), []);
+});
+
+test('with an api_token, changes from the page carry the saved token', async () => {
+  const dir = path.join(path.dirname(process.env.MARIONETTE_DATA_DIR), 'token');
+  fs.mkdirSync(path.join(dir, 'data'), { recursive: true });
+  const config = JSON.parse(fs.readFileSync(process.env.MARIONETTE_CONFIG || 'config/default.json', 'utf8'));
+  config.server.api_token = 'browser-secret-1';
+  fs.writeFileSync(path.join(dir, 'config.json'), JSON.stringify(config));
+  const options = { config: path.join(dir, 'config.json'), data_dir: path.join(dir, 'data'),
+    log: path.join(dir, 'daemon.log'), pid_file: path.join(dir, 'daemon.pid') };
+  const url = await start_daemon(0, options);
+  const other = await context.newPage();
+  try {
+    await other.goto(`${url}/?quality=low`);
+    await other.waitForFunction(() => window.marionette && window.marionette.connected, null, { timeout: 15000 });
+    await other.click('#tabs button[data-tab="mappings"]');
+    const save = async () => {
+      await other.fill('#map-id', 'token-kick');
+      await other.fill('#map-gesture', 'digit0');
+      await other.click('#map-save');
+    };
+    // without the token the daemon refuses, and the page says so
+    await save();
+    const error = other.locator('#errors .error', { hasText: 'save mapping' });
+    await error.waitFor({ timeout: 5000 });
+    assert.match(await error.last().textContent(), /save mapping: 401 /);
+    await other.click('#tabs button[data-tab="connect"]');
+    await other.fill('#api-token', 'browser-secret-1');
+    await other.click('#api-token-save');
+    await other.click('#tabs button[data-tab="mappings"]');
+    await save();
+    await other.waitForSelector('#map-table tr[data-id="token-kick"]', { timeout: 10000 });
+    const r = await fetch(`${url}/api/mappings/token-kick`);
+    assert.equal(r.status, 200);
+  } finally {
+    await other.evaluate(() => localStorage.removeItem('marionette.api_token')).catch(() => {});
+    await other.close();
+    await stop_daemon(options.pid_file);
+  }
 });

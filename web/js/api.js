@@ -10,9 +10,16 @@ export class api_error extends Error {
   }
 }
 
+// The daemon's api_token, when it has one: from ?token= or saved on the Connect tab.
+export function api_token() {
+  return new URLSearchParams(location.search).get('token') || localStorage.getItem('marionette.api_token') || '';
+}
+
 // Sends one request; `body` is JSON unless it is a string (sent as text/plain, e.g. BVH).
 export async function api(method, path, body) {
   const init = { method, headers: {} };
+  const token = api_token();
+  if (token && method !== 'GET') init.headers.authorization = `Bearer ${token}`;
   if (body !== undefined) {
     if (typeof body === 'string') {
       init.headers['content-type'] = 'text/plain';

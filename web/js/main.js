@@ -147,6 +147,12 @@ $('demo-seed').addEventListener('click', async () => {
   if (done !== undefined) await Promise.all([author.refresh_templates(), author.refresh_mappings()]);
 });
 
+$('api-token').value = localStorage.getItem('marionette.api_token') || '';
+$('api-token-save').addEventListener('click', () => {
+  const token = $('api-token').value.trim();
+  if (token) localStorage.setItem('marionette.api_token', token); else localStorage.removeItem('marionette.api_token');
+});
+
 async function refresh_pipeline() {
   await guarded('pipeline', async () => {
     const p = await api('GET', '/api/pipeline');
@@ -186,7 +192,7 @@ function animate(now) {
     $('stat-fps').textContent = Math.round((fps_frames * 1000) / (now - fps_since));
     $('stat-frames').textContent = state.frames;
     const p = state.lastPose;
-    $('stat-latency').textContent = p ? `${(poses.delay * 1000).toFixed(0)} ms buffer` : '–';
+    $('stat-latency').textContent = p ? `${(poses.delay * 1000).toFixed(0)} ms` : '–';
     fps_frames = 0;
     fps_since = now;
   }

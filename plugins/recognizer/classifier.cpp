@@ -7,7 +7,9 @@ namespace marionette::recognizer {
 classification classify(const std::vector<gesture_class>& classes, const series& query,
                         const classifier_settings& settings, long skip_class) {
   classification out;
-  const std::size_t keep = std::max<std::size_t>(1, settings.candidates);
+  // The ratio test needs the second-nearest class exactly.
+  const std::size_t keep =
+      std::max<std::size_t>(settings.null_class && settings.max_ratio < 1.0 ? 2 : 1, settings.candidates);
   std::vector<candidate> best(classes.size());
   for (std::size_t c = 0; c < classes.size(); ++c) {
     best[c].class_index = c;
@@ -68,9 +70,22 @@ classification classify(const std::vector<gesture_class>& classes, const series&
     if (!std::isfinite(b.distance) || out.candidates.size() >= keep) break;
     out.candidates.push_back(b);
   }
-  if (!out.candidates.empty())
-    out.accepted =
-        !settings.null_class || out.candidates.front().distance <= out.candidates.front().threshold;
+  // Closed set: the nearest template wins even when the length guard refused every pair; the
+  // guard only saves work, so compare again without it and take the least bad.
+  if (out.candidates.empty() && !settings.null_class && settings.dtw.max_length_ratio < dtw_infinity) {
+    classifier_settings unguarded = settings;
+    unguarded.dtw.max_length_ratio = dtw_infinity;
+    classification retry = classify(classes, query, unguarded, skip_class);
+    retry.comparisons += out.comparisons;
+    retry.pruned += out.pruned;
+    return retry;
+  }
+  if (!out.candidates.empty()) {
+    const candidate& first = out.candidates.front();
+    out.accepted = !settings.null_class || first.distance <= first.threshold;
+    if (out.accepted && settings.null_class && settings.max_ratio < 1.0 && out.candidates.size() > 1)
+      out.accepted = first.distance <= settings.max_ratio * out.candidates[1].distance;
+  }
   return out;
 }
 

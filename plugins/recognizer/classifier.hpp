@@ -15,7 +15,11 @@ struct classifier_settings {
   dtw_settings dtw;
   std::size_t candidates = 3;  // nearest classes reported with each result
   bool null_class = true;      // false: the nearest class always wins (closed set)
-  bool lower_bounds = true;    // skip templates whose exact lower bound cannot win
+  // Ratio test (open set): the nearest class is accepted only when its distance is at most this
+  // fraction of the second-nearest class's (an unknown gesture tends to sit about as far from
+  // two known classes). 1 or more turns it off; it needs two classes to apply.
+  double max_ratio = 1.0;
+  bool lower_bounds = true;  // skip templates whose exact lower bound cannot win
 };
 
 struct candidate {

@@ -16,10 +16,10 @@
 namespace marionette::recognizer {
 
 struct dtw_settings {
-  // Half-width of the Sakoe-Chiba band as a fraction of the longer series (default 10 %). The band
+  // Half-width of the Sakoe-Chiba band as a fraction of the longer series (default 20 %). The band
   // is centred on the diagonal scaled to the two lengths and is at least one cell wide. 1 or more
   // means no band.
-  double band_fraction = 0.1;
+  double band_fraction = 0.2;
   // Series whose lengths differ by more than this ratio are not compared (distance = infinity).
   double max_length_ratio = 2.0;
 };

@@ -10,6 +10,8 @@ namespace {
 
 const vec3& group_of(const motion_frame& f, const std::string& name) {
   if (name == "linear_accel") return f.linear_accel;
+  if (name == "linear_accel_local") return f.linear_accel;
+  if (name == "linear_accel_body") return f.linear_accel_body;
   if (name == "gyro") return f.gyro;
   if (name == "euler") return f.euler;
   if (name == "accel") return f.accel;
@@ -29,8 +31,8 @@ double wrap_angle(double a) {
 }
 
 bool is_feature_channel(const std::string& name) {
-  return name == "linear_accel" || name == "gyro" || name == "euler" || name == "accel" || name == "mag" ||
-         name == "extra";
+  return name == "linear_accel" || name == "linear_accel_local" || name == "linear_accel_body" ||
+         name == "gyro" || name == "euler" || name == "accel" || name == "mag" || name == "extra";
 }
 
 std::size_t channel_width(const std::string& name, const motion_frame& sample) {
@@ -50,6 +52,9 @@ std::vector<feature_channel> available_channels(const feature_settings& settings
 feature_stream::feature_stream(std::vector<feature_channel> channels, const motion_frame& first)
     : channels_(std::move(channels)), extra_(first.extra.size()), euler_prev_(first.euler) {
   for (const auto& c : channels_) dims_ += channel_width(c.name, first);
+  const double yaw = std::isnan(first.euler[2]) ? 0.0 : first.euler[2];
+  heading_cos_ = std::cos(yaw);
+  heading_sin_ = std::sin(yaw);
 }
 
 void feature_stream::push(const motion_frame& f, double* row) {
@@ -64,6 +69,13 @@ void feature_stream::push(const motion_frame& f, double* row) {
         row[k++] = euler_unwrapped_[a];
       }
       euler_prev_ = f.euler;
+    } else if (c.name == "linear_accel_local") {
+      // The earth-frame vector turned about the vertical by minus the starting heading: the same
+      // stroke gives the same rows whichever way the user faces.
+      const vec3& v = f.linear_accel;
+      row[k++] = heading_cos_ * v[0] + heading_sin_ * v[1];
+      row[k++] = -heading_sin_ * v[0] + heading_cos_ * v[1];
+      row[k++] = v[2];
     } else {
       const vec3& v = group_of(f, c.name);
       for (int a = 0; a < 3; ++a) row[k++] = v[a];
@@ -95,26 +107,38 @@ void normalise_features(series& features, std::span<const motion_frame> frames,
   if (offsets) offsets->assign(dims, 0.0);
   if (scales) scales->assign(dims, 1.0);
   if (n == 0) return;
+  const bool zscore = settings.normalise == "zscore", group = settings.normalise == "group";
   std::size_t k = 0;
   for (const auto& c : channels) {
     const std::size_t width = frames.empty() ? 0 : channel_width(c.name, frames.front());
-    for (std::size_t d = k; d < k + width; ++d) {
+    // Mean and variance of each dimension of the group.
+    std::vector<double> mean(width, 0.0), var(width, 0.0);
+    for (std::size_t d = 0; d < width; ++d) {
+      for (std::size_t i = 0; i < n; ++i) mean[d] += features.values[i * dims + k + d];
+      mean[d] /= static_cast<double>(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const double e = features.values[i * dims + k + d] - mean[d];
+        var[d] += e * e;
+      }
+      var[d] /= static_cast<double>(n);
+    }
+    // "group": one spread for the three axes of a vector, so its direction is kept.
+    double pooled = 0.0;
+    for (double v : var) pooled += v;
+    pooled = width ? pooled / static_cast<double>(width) : 0.0;
+    const bool pool = group && c.name != "extra";
+    for (std::size_t d = 0; d < width; ++d) {
       double scale = 1.0, offset = 0.0;
-      if (settings.normalise == "zscore") {
-        double sum = 0.0, sum2 = 0.0;
-        for (std::size_t i = 0; i < n; ++i) sum += features.values[i * dims + d];
-        offset = sum / static_cast<double>(n);
-        for (std::size_t i = 0; i < n; ++i) {
-          const double e = features.values[i * dims + d] - offset;
-          sum2 += e * e;
-        }
-        const double sd = std::sqrt(sum2 / static_cast<double>(n));
+      if (zscore || group) {
+        offset = mean[d];
+        const double sd = std::sqrt(pool ? pooled : var[d]);
         scale = 1.0 / std::max(sd, settings.zscore_floor * unit_scale(c.name));
       }
+      const std::size_t col = k + d;
       for (std::size_t i = 0; i < n; ++i)
-        features.values[i * dims + d] = (features.values[i * dims + d] - offset) * scale * c.weight;
-      if (offsets) (*offsets)[d] = offset;
-      if (scales) (*scales)[d] = scale * c.weight;
+        features.values[i * dims + col] = (features.values[i * dims + col] - offset) * scale * c.weight;
+      if (offsets) (*offsets)[col] = offset;
+      if (scales) (*scales)[col] = scale * c.weight;
     }
     k += width;
   }
@@ -154,11 +178,34 @@ vec3 mean_orientation(std::span<const motion_frame> frames) {
   return out;
 }
 
+void smooth_features(series& features, double window) {
+  const std::size_t n = features.length(), dims = features.dims;
+  if (window <= 0.0 || n < 3 || features.t.size() != n) return;
+  // A centred moving average over `window` seconds of sensor time (sample-rate independent).
+  const double half = 0.5 * window;
+  std::vector<double> out(features.values.size(), 0.0), sum(dims, 0.0);
+  std::size_t lo = 0, hi = 0;  // rows [lo, hi) are in the window of row i
+  for (std::size_t i = 0; i < n; ++i) {
+    while (hi < n && features.t[hi] <= features.t[i] + half) {
+      for (std::size_t d = 0; d < dims; ++d) sum[d] += features.values[hi * dims + d];
+      ++hi;
+    }
+    while (features.t[lo] < features.t[i] - half) {
+      for (std::size_t d = 0; d < dims; ++d) sum[d] -= features.values[lo * dims + d];
+      ++lo;
+    }
+    const double count = static_cast<double>(hi - lo);
+    for (std::size_t d = 0; d < dims; ++d) out[i * dims + d] = sum[d] / count;
+  }
+  features.values = std::move(out);
+}
+
 gesture_sample extract_gesture(std::span<const motion_frame> frames, const feature_settings& settings) {
   gesture_sample g;
   if (frames.empty()) return g;
   const auto channels = available_channels(settings, frames.front());
   g.features = raw_features(frames, channels);
+  smooth_features(g.features, settings.smoothing);
   normalise_features(g.features, frames, channels, settings, &g.offset, &g.scale);
   g.duration = frames.back().t - frames.front().t;
   g.amplitude = motion_amplitude(frames);

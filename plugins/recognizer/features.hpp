@@ -13,7 +13,11 @@
 namespace marionette::recognizer {
 
 // One group of channels of the feature vector and its weight in the local cost.
-//   linear_accel  gravity-free acceleration, m/s^2 (3)       gyro   angular rate, rad/s (3)
+//   linear_accel  gravity-free acceleration, earth frame (ENU), m/s^2 (3)
+//   linear_accel_local  the same turned about the vertical so that the heading at the gesture's
+//                 start points north: independent of where the user faces, m/s^2 (3)
+//   linear_accel_body   gravity-free acceleration in the sensor frame, m/s^2 (3)
+//   gyro          angular rate, rad/s (3)
 //   euler         roll, pitch, yaw unwrapped and taken relative to the gesture's first sample, rad (3)
 //   accel         raw specific force, m/s^2 (3)              mag    magnetic field, uT (3)
 //   extra         the labelled file's channels without a known meaning (as many as it has)
@@ -23,14 +27,19 @@ struct feature_channel {
 };
 
 struct feature_settings {
-  // Default: the paper's features.
-  std::vector<feature_channel> channels{{"linear_accel", 1.0}, {"gyro", 1.0}, {"euler", 1.0}};
-  // "zscore": each channel of each gesture is centred and divided by its standard deviation (a
-  // floor keeps still channels from blowing up); "none": values as they are.
-  std::string normalise = "zscore";
+  // Default: the paper's features (gravity-free acceleration, angular rate, Euler angles), the
+  // acceleration taken relative to the heading at the gesture's start (docs/recognizer.md).
+  std::vector<feature_channel> channels{{"linear_accel_local", 1.0}, {"gyro", 1.0}, {"euler", 1.0}};
+  // "group" (default): each channel group of each gesture is centred per axis and divided by one
+  // standard deviation pooled over its axes, so a vector keeps its direction; "zscore": each axis
+  // divided by its own standard deviation; "none": values as they are. A floor keeps still
+  // channels from blowing up.
+  std::string normalise = "group";
   // Smallest standard deviation used by "zscore", as a fraction of the channel group's unit
   // scale (1 m/s^2, 1 rad/s, 1 rad, 1 uT, 1 for extra).
   double zscore_floor = 0.05;
+  // Width of the centred moving average applied to the raw rows of a finished gesture, s (0: off).
+  double smoothing = 0.0;
 };
 
 // Names accepted in feature_channel::name.
@@ -56,6 +65,8 @@ std::vector<feature_channel> available_channels(const feature_settings& settings
 
 // Step 1: the raw feature rows of the channels, in order, with weights applied after step 2.
 series raw_features(std::span<const motion_frame> frames, const std::vector<feature_channel>& channels);
+// Step 1b: a centred moving average over `window` seconds, in place (needs the rows' times).
+void smooth_features(series& features, double window);
 // Step 2: per-channel normalisation and weights, in place.
 void normalise_features(series& features, std::span<const motion_frame> frames,
                         const std::vector<feature_channel>& channels, const feature_settings& settings,
@@ -72,6 +83,7 @@ class feature_stream {
   std::vector<feature_channel> channels_;
   std::size_t dims_ = 0, extra_ = 0;
   vec3 euler_prev_{}, euler_unwrapped_{};
+  double heading_cos_ = 1.0, heading_sin_ = 0.0;  // of the yaw at the gesture's first frame
 };
 // Step 3: the variation statistics.
 double motion_amplitude(std::span<const motion_frame> frames);

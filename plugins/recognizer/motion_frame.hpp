@@ -24,12 +24,13 @@ inline double norm(const vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] +
 // A plain value; thread-safe to read.
 struct motion_frame {
   double t = 0.0;
-  vec3 accel = nan3;          // specific force, gravity included, sensor frame, m/s^2
-  vec3 gyro = nan3;           // angular rate, rad/s
-  vec3 mag = nan3;            // magnetic field, uT
-  vec3 linear_accel = nan3;   // gravity-free acceleration, earth frame, m/s^2 (eq 12)
-  vec3 euler = nan3;          // roll, pitch, yaw, rad
-  std::vector<double> extra;  // channels of a labelled file with no known meaning, as they are
+  vec3 accel = nan3;              // specific force, gravity included, sensor frame, m/s^2
+  vec3 gyro = nan3;               // angular rate, rad/s
+  vec3 mag = nan3;                // magnetic field, uT
+  vec3 linear_accel = nan3;       // gravity-free acceleration, earth frame, m/s^2 (eq 12)
+  vec3 linear_accel_body = nan3;  // gravity-free acceleration, sensor frame, m/s^2
+  vec3 euler = nan3;              // roll, pitch, yaw, rad
+  std::vector<double> extra;      // channels of a labelled file with no known meaning, as they are
   uint32_t buttons = 0, pressed = 0, released = 0;
 };
 
@@ -42,6 +43,7 @@ inline motion_frame frame_from_motion(const mar_motion_sample& s) {
     f.gyro[k] = s.imu.gyro[k];
     f.mag[k] = s.imu.mag[k];
     f.linear_accel[k] = s.linear_accel[k];
+    f.linear_accel_body[k] = s.linear_accel_body[k];
     f.euler[k] = s.euler[k];
   }
   f.buttons = s.imu.buttons;

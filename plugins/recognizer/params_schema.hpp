@@ -13,13 +13,14 @@ inline constexpr char recognizer_params_schema[] = R"json({
       "properties": {
         "channels": {
           "type": "array", "minItems": 1,
-          "default": [{"name": "linear_accel", "weight": 1.0}, {"name": "gyro", "weight": 1.0}, {"name": "euler", "weight": 1.0}],
+          "default": [{"name": "linear_accel_local", "weight": 1.0}, {"name": "gyro", "weight": 1.0}, {"name": "euler", "weight": 1.0}],
           "items": {"type": "object", "additionalProperties": false, "required": ["name"],
-                    "properties": {"name": {"type": "string", "enum": ["linear_accel", "gyro", "euler", "accel", "mag", "extra"]},
+                    "properties": {"name": {"type": "string", "enum": ["linear_accel", "linear_accel_local", "linear_accel_body", "gyro", "euler", "accel", "mag", "extra"]},
                                    "weight": {"type": "number", "minimum": 0, "default": 1.0}}}
         },
-        "normalise": {"type": "string", "enum": ["zscore", "none"], "default": "zscore"},
-        "zscore_floor": {"type": "number", "exclusiveMinimum": 0, "default": 0.05}
+        "normalise": {"type": "string", "enum": ["zscore", "group", "none"], "default": "group"},
+        "zscore_floor": {"type": "number", "exclusiveMinimum": 0, "default": 0.05},
+        "smoothing": {"type": "number", "minimum": 0, "maximum": 10, "default": 0, "description": "centred moving average over this many seconds (0: off)"}
       }
     },
     "segmentation": {
@@ -39,7 +40,7 @@ inline constexpr char recognizer_params_schema[] = R"json({
     "dtw": {
       "type": "object", "additionalProperties": false, "default": {},
       "properties": {
-        "band": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 0.1},
+        "band": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 0.2},
         "max_length_ratio": {"type": "number", "minimum": 1, "default": 2}
       }
     },
@@ -47,7 +48,7 @@ inline constexpr char recognizer_params_schema[] = R"json({
       "type": "object", "additionalProperties": false, "default": {},
       "properties": {
         "templates": {"type": ["integer", "string"], "default": 1, "description": "templates per class: a count or \"all\""},
-        "threshold_rule": {"type": "string", "enum": ["scaled", "margin", "paper"], "default": "scaled"},
+        "threshold_rule": {"type": "string", "enum": ["scaled", "mean", "margin", "paper"], "default": "scaled"},
         "margin_k": {"type": "number", "minimum": 0, "default": 3},
         "scale": {"type": "number", "exclusiveMinimum": 0, "default": 1.2}
       }
@@ -56,7 +57,8 @@ inline constexpr char recognizer_params_schema[] = R"json({
       "type": "object", "additionalProperties": false, "default": {},
       "properties": {
         "candidates": {"type": "integer", "minimum": 1, "maximum": 16, "default": 3},
-        "null_class": {"type": "boolean", "default": true}
+        "null_class": {"type": "boolean", "default": true},
+        "max_ratio": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 1, "description": "nearest / second-nearest class distance above which a gesture is rejected (1: off)"}
       }
     },
     "early": {

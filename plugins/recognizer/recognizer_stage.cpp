@@ -34,8 +34,6 @@ nlohmann::json object_body(const sdk::http_request& request) {
   return body;
 }
 
-double nan_if_missing(double x) { return x; }
-
 }  // namespace
 
 recognizer_stage::recognizer_stage(sdk::host_ref host, const nlohmann::json& params) : stage(host) {
@@ -143,13 +141,16 @@ gesture_example recognizer_stage::example_from_body(const nlohmann::json& body, 
     if (!frames.empty() && f.t < frames.back().t)
       throw sdk::http_error(422, "invalid example", sp + ".t: goes backwards");
     f.linear_accel = vec3_field(s, "linear_accel", sp);
+    f.linear_accel_body = vec3_field(s, "linear_accel_body", sp);
     f.gyro = vec3_field(s, "gyro", sp);
     f.euler = vec3_field(s, "euler", sp);
     f.accel = vec3_field(s, "accel", sp);
     f.mag = vec3_field(s, "mag", sp);
     for (const auto& c : settings_.features.channels)
       if (c.name != "extra" && channel_width(c.name, f) == 0)
-        throw sdk::http_error(422, "invalid example", sp + ": missing \"" + c.name + "\"");
+        throw sdk::http_error(
+            422, "invalid example",
+            sp + ": missing \"" + (c.name == "linear_accel_local" ? "linear_accel" : c.name) + "\"");
     frames.push_back(f);
   }
   gesture_example e;

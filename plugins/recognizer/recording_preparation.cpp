@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "recording_fusion.hpp"
 #include "segmenter.hpp"
 
 namespace marionette::recognizer {
@@ -38,8 +39,13 @@ std::vector<feature_channel> default_raw_channels(const labelled_file& file) {
 
 preparation prepare_recordings(labelled_file& file, recognizer_settings& settings, bool fusion,
                                bool explicit_channels) {
-  if (fusion) throw std::runtime_error("--fusion: the fusion stage is not available in this build");
-  if (!explicit_channels) settings.features.channels = default_raw_channels(file);
+  if (fusion) {
+    // The live path: raw samples through the fusion engine (robust mode, its defaults), then the
+    // stage's own features unless the params name others.
+    for (auto& r : file.recordings) r.frames = fuse_recording(r.frames);
+  } else if (!explicit_channels) {
+    settings.features.channels = default_raw_channels(file);
+  }
   preparation p;
   const auto& first = file.recordings.front().frames.front();
   for (const auto& c : available_channels(settings.features, first)) p.feature_names.push_back(c.name);

@@ -16,6 +16,8 @@ struct segmentation_settings {
   // "auto": thresholds only; "button": the gesture button only; "both" (default): thresholds,
   // and a button press takes over until its release.
   std::string mode = "both";
+  // The paper's thresholds. Lower ones gain a little on android-digits but sit at a hand-held
+  // phone's tremor and accelerometer scale error (docs/recognizer.md).
   double accel_threshold = 0.2 * standard_gravity;  // m/s^2 on AccelMag (eq 13), default 0.2 g
   double gyro_threshold = 0.3490658503988659;       // rad/s on GyroMag (eq 14), default 20 deg/s
   // Temporal threshold: motion that resumes within this time belongs to the same gesture, s.

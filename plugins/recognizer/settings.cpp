@@ -64,7 +64,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   recognizer_settings s;
 
   const auto& f = object_at(params, "features", "");
-  check_keys(f, "features.", {"channels", "normalise", "zscore_floor"});
+  check_keys(f, "features.", {"channels", "normalise", "zscore_floor", "smoothing"});
   if (f.contains("channels")) {
     const auto& ch = f.at("channels");
     if (!ch.is_array() || ch.empty()) bad("features.channels", "must be a non-empty array");
@@ -87,8 +87,9 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
       s.features.channels.push_back(c);
     }
   }
-  s.features.normalise = text(f, "normalise", s.features.normalise, "features.", {"zscore", "none"});
+  s.features.normalise = text(f, "normalise", s.features.normalise, "features.", {"zscore", "group", "none"});
   s.features.zscore_floor = number(f, "zscore_floor", s.features.zscore_floor, "features.", 1e-12);
+  s.features.smoothing = number(f, "smoothing", s.features.smoothing, "features.", 0.0, 10.0);
 
   const auto& g = object_at(params, "segmentation", "");
   check_keys(g, "segmentation.",
@@ -96,8 +97,11 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
               "max_duration", "validate_with_gyro", "min_gyro_time"});
   auto& seg = s.segmentation;
   seg.mode = text(g, "mode", seg.mode, "segmentation.", {"both", "auto", "button", "off"});
-  seg.accel_threshold = number(g, "accel_threshold_g", 0.2, "segmentation.", 0.0) * standard_gravity;
-  seg.gyro_threshold = number(g, "gyro_threshold_dps", 20.0, "segmentation.", 0.0) * degrees;
+  seg.accel_threshold =
+      number(g, "accel_threshold_g", seg.accel_threshold / standard_gravity, "segmentation.", 0.0) *
+      standard_gravity;
+  seg.gyro_threshold =
+      number(g, "gyro_threshold_dps", seg.gyro_threshold / degrees, "segmentation.", 0.0) * degrees;
   seg.merge_gap = number(g, "merge_gap", seg.merge_gap, "segmentation.", 0.0);
   seg.min_pause = number(g, "min_pause", seg.min_pause, "segmentation.", 0.0);
   seg.min_duration = number(g, "min_duration", seg.min_duration, "segmentation.", 0.0);
@@ -122,15 +126,16 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
     else
       bad("training.templates", "must be a positive integer or \"all\"");
   }
-  s.training.threshold_rule =
-      text(t, "threshold_rule", s.training.threshold_rule, "training.", {"scaled", "margin", "paper"});
+  s.training.threshold_rule = text(t, "threshold_rule", s.training.threshold_rule, "training.",
+                                   {"scaled", "mean", "margin", "paper"});
   s.training.margin_k = number(t, "margin_k", s.training.margin_k, "training.", 0.0);
   s.training.scale = number(t, "scale", s.training.scale, "training.", 1e-9);
 
   const auto& r = object_at(params, "recognition", "");
-  check_keys(r, "recognition.", {"candidates", "null_class"});
+  check_keys(r, "recognition.", {"candidates", "null_class", "max_ratio"});
   s.classifier.candidates = static_cast<std::size_t>(number(r, "candidates", 3, "recognition.", 1, 16));
   s.classifier.null_class = boolean(r, "null_class", true, "recognition.");
+  s.classifier.max_ratio = number(r, "max_ratio", s.classifier.max_ratio, "recognition.", 0.0, 1.0);
   s.classifier.dtw = s.dtw;
 
   const auto& e = object_at(params, "early", "");
@@ -151,7 +156,8 @@ nlohmann::json settings_to_json(const recognizer_settings& s) {
   return {{"features",
            {{"channels", channels},
             {"normalise", s.features.normalise},
-            {"zscore_floor", s.features.zscore_floor}}},
+            {"zscore_floor", s.features.zscore_floor},
+            {"smoothing", s.features.smoothing}}},
           {"segmentation",
            {{"mode", s.segmentation.mode},
             {"accel_threshold_g", s.segmentation.accel_threshold / standard_gravity},
@@ -169,7 +175,10 @@ nlohmann::json settings_to_json(const recognizer_settings& s) {
             {"threshold_rule", s.training.threshold_rule},
             {"margin_k", s.training.margin_k},
             {"scale", s.training.scale}}},
-          {"recognition", {{"candidates", s.classifier.candidates}, {"null_class", s.classifier.null_class}}},
+          {"recognition",
+           {{"candidates", s.classifier.candidates},
+            {"null_class", s.classifier.null_class},
+            {"max_ratio", s.classifier.max_ratio}}},
           {"early",
            {{"enabled", s.early.enabled},
             {"interval", s.early.interval},

@@ -108,6 +108,7 @@ double threshold_from_distances(const std::vector<double>& d, const training_set
   const double max = *std::max_element(d.begin(), d.end());
   if (settings.threshold_rule == "paper") return mean;
   if (settings.threshold_rule == "margin") return mean + settings.margin_k * sd;
+  if (settings.threshold_rule == "mean") return settings.scale * mean;
   return settings.scale * std::max(mean + sd, max);
 }
 

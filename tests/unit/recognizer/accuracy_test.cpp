@@ -26,7 +26,8 @@ TEST(RecognizerAccuracy, RacketSportsPlainDtwBaseline) {
   o.csv = data + "racketsports/racketsports.csv";
   o.templates = "all";
   o.closed_set = true;
-  o.params_json = R"({"features": {"normalise": "none"}, "segmentation": {"mode": "off"}})";
+  o.params_json =
+      R"({"features": {"normalise": "none"}, "dtw": {"band": 0.1}, "segmentation": {"mode": "off"}})";
   const auto j = eval(o);
   EXPECT_EQ(j["tested"], 152);
   EXPECT_NEAR(j["accuracy"].get<double>(), 0.8947, 0.005);
@@ -41,20 +42,25 @@ TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
   o.group = {"user"};
   o.train = 5;
   o.closed_set = true;
-  o.params_json = R"({"segmentation": {"mode": "off"}})";
+  // The baseline: plain 1-NN DTW on z-normalised raw accel + gyro, whole recordings.
+  o.params_json =
+      R"({"features": {"normalise": "zscore"}, "dtw": {"band": 0.1}, "segmentation": {"mode": "off"}})";
   const auto plain = eval(o);
   EXPECT_EQ(plain["tested"], 250);
   EXPECT_NEAR(plain["accuracy"].get<double>(), 0.824, 0.01);
-  o.templates = "all";
-  EXPECT_NEAR(eval(o)["accuracy"].get<double>(), 0.888, 0.01);
+  // The shipped defaults over the fusion stage's output (the paper's features).
+  o.params_json = "{}";
+  o.fusion = true;
+  const auto fused = eval(o);
+  EXPECT_EQ(fused["features"], nlohmann::json({"linear_accel_local", "gyro", "euler"}));
+  EXPECT_EQ(fused["segmented"], 300);
+  EXPECT_NEAR(fused["accuracy"].get<double>(), 0.908, 0.01);
   // Open set with the default threshold rule: both figures recorded in the docs.
-  o.templates = "1";
   o.closed_set = false;
   o.open_set = true;
-  o.params_json = "{}";
   const auto open = eval(o);
-  EXPECT_GT(open["accuracy"].get<double>(), 0.70);
-  EXPECT_GT(open["unknown_rejected"].get<double>(), 0.55);
+  EXPECT_NEAR(open["accuracy"].get<double>(), 0.82, 0.01);
+  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.764, 0.01);
 }
 
 TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {

@@ -1,0 +1,6 @@
+marionette_add_test(marionette_sinks_tests
+  SOURCES
+    sinks_test_support.cpp
+    osc_test.cpp
+    vmc_test.cpp
+  LIBS marionette::sinks_core)

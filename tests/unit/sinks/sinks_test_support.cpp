@@ -1,0 +1,233 @@
+#include "sinks_test_support.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+#include <thread>
+
+extern char** environ;
+
+namespace marionette::sinks::testing {
+
+test_host::test_host(std::string pipeline) : pipeline_(std::move(pipeline)) {
+  host_.struct_size = sizeof(mar_host);
+  host_.host_data = this;
+  host_.log = [](const mar_host*, mar_log_level, const char*) {};
+  host_.emit = [](const mar_host* h, const mar_message* m) {
+    test_host* t = self(h);
+    std::lock_guard lock(t->mutex_);
+    if (m->type == MAR_MSG_IMU) t->samples_.push_back(*m->as.imu);
+    t->changed_.notify_all();
+    return MAR_OK;
+  };
+  host_.now = [](const mar_host*) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  };
+  host_.count = [](const mar_host* h, const char* name, const char* reason, uint64_t delta) {
+    test_host* t = self(h);
+    std::lock_guard lock(t->mutex_);
+    t->counters_[std::string(name) + "/" + (reason ? reason : "")] += delta;
+    t->changed_.notify_all();
+  };
+  host_.gauge = [](const mar_host* h, const char* name, double value) {
+    test_host* t = self(h);
+    std::lock_guard lock(t->mutex_);
+    t->gauges_[name] = value;
+    t->changed_.notify_all();
+  };
+  host_.peer_extension = [](const mar_host*, const char*, mar_stage**) -> const void* { return nullptr; };
+  host_.data_dir = "";
+  host_.stage_id = "sink";
+  host_.pipeline_name = pipeline_.c_str();
+}
+
+std::vector<mar_imu_sample> test_host::samples() const {
+  std::lock_guard lock(mutex_);
+  return samples_;
+}
+
+uint64_t test_host::counter(const std::string& name, const std::string& reason) const {
+  std::lock_guard lock(mutex_);
+  auto it = counters_.find(name + "/" + reason);
+  return it == counters_.end() ? 0 : it->second;
+}
+
+double test_host::gauge(const std::string& name) const {
+  std::lock_guard lock(mutex_);
+  auto it = gauges_.find(name);
+  return it == gauges_.end() ? -1.0 : it->second;
+}
+
+bool test_host::wait_for(const std::function<bool()>& pred, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  std::unique_lock lock(mutex_);
+  while (true) {
+    lock.unlock();
+    const bool ok = pred();
+    lock.lock();
+    if (ok) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    changed_.wait_for(lock, std::chrono::milliseconds(10));
+  }
+}
+
+stage_handle::stage_handle(test_host& host, const std::string& id, const nlohmann::json& params) {
+  const auto* factory =
+      static_cast<const mar_stage_factory*>(sinks_plugin_entry()->get_factory(MARIONETTE_STAGE_FACTORY_ID));
+  for (uint32_t i = 0; i < factory->count(factory); ++i) {
+    if (id != factory->descriptor(factory, i)->id) continue;
+    stage_ = factory->create(factory, i, host.raw(), params.dump().c_str(), &error_);
+    return;
+  }
+  throw std::runtime_error("no stage " + id);
+}
+
+stage_handle::~stage_handle() {
+  if (stage_ == nullptr) return;
+  stop();
+  stage_->destroy(stage_);
+}
+
+mar_status stage_handle::start() {
+  const mar_status s = stage_->start(stage_, &error_);
+  started_ = s == MAR_OK;
+  return s;
+}
+
+void stage_handle::stop() {
+  if (started_) stage_->stop(stage_);
+  started_ = false;
+}
+
+mar_status stage_handle::process(const mar_pose_frame& f) {
+  mar_message m{};
+  m.type = MAR_MSG_POSE;
+  m.as.pose = &f;
+  return process(m);
+}
+
+mar_status stage_handle::process(const mar_gesture_event& e) {
+  mar_message m{};
+  m.type = MAR_MSG_GESTURE;
+  m.as.gesture = &e;
+  return process(m);
+}
+
+const mar_skeleton& small_skeleton() {
+  static const mar_bone bones[] = {
+      {"hips", -1, {0.0, 0.95, 0.0}},         {"spine", 0, {0.0, 0.1, 0.0}},
+      {"chest", 1, {0.0, 0.15, 0.0}},         {"head", 2, {0.0, 0.3, 0.02}},
+      {"leftUpperArm", 2, {0.18, 0.12, 0.0}}, {"rightUpperArm", 2, {-0.18, 0.12, 0.0}},
+  };
+  static const mar_skeleton skeleton{6, bones};
+  return skeleton;
+}
+
+test_pose::test_pose(uint64_t seq, double t) {
+  const mar_skeleton& s = small_skeleton();
+  for (uint32_t i = 0; i < s.bone_count; ++i) {
+    // A rotation of 0.1 * (i + 1) rad about a different axis per bone.
+    const double angle = 0.1 * (i + 1);
+    double axis[3] = {std::sin(i + 1.0), std::cos(i * 2.0), 0.3 * i - 0.5};
+    const double n = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+    const double s2 = std::sin(angle / 2) / n;
+    rotations.push_back({std::cos(angle / 2), axis[0] * s2, axis[1] * s2, axis[2] * s2});
+  }
+  frame.t = t;
+  frame.seq = seq;
+  frame.skeleton = &s;
+  frame.root[0] = 0.1;
+  frame.root[1] = 0.9;
+  frame.root[2] = -0.25;
+  frame.bone_count = s.bone_count;
+  frame.rotations = reinterpret_cast<const double(*)[4]>(rotations.data());
+}
+
+uint16_t free_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    throw std::runtime_error("bind failed");
+  }
+  socklen_t len = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+namespace {
+
+bool port_accepts(uint16_t port) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = htons(port);
+  const bool ok = ::connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
+  ::close(fd);
+  return ok;
+}
+
+}  // namespace
+
+broker::broker(uint16_t port) : port_(port) {
+  static std::atomic<int> counter{0};
+  dir_ = std::filesystem::temp_directory_path() /
+         ("marionette-mqtt-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::filesystem::create_directories(dir_);
+  std::ofstream conf(dir_ / "mosquitto.conf");
+  conf << "listener " << port_ << " 127.0.0.1\n"
+       << "allow_anonymous true\n"
+       << "persistence false\n"
+       << "log_dest none\n";
+  start();
+}
+
+broker::~broker() {
+  stop();
+  std::error_code ignored;
+  std::filesystem::remove_all(dir_, ignored);
+}
+
+void broker::start() {
+  if (pid_ > 0) return;
+  const std::string conf = (dir_ / "mosquitto.conf").string();
+  const char* argv[] = {"/usr/sbin/mosquitto", "-c", conf.c_str(), nullptr};
+  if (posix_spawn(&pid_, argv[0], nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
+    pid_ = -1;
+    throw std::runtime_error("cannot start /usr/sbin/mosquitto");
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!port_accepts(port_)) {
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      throw std::runtime_error("mosquitto exited at start");
+    }
+    if (std::chrono::steady_clock::now() > deadline) throw std::runtime_error("mosquitto did not listen");
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+void broker::stop() {
+  if (pid_ <= 0) return;
+  ::kill(pid_, SIGKILL);
+  int status = 0;
+  ::waitpid(pid_, &status, 0);
+  pid_ = -1;
+}
+
+}  // namespace marionette::sinks::testing

@@ -1,0 +1,106 @@
+// Test helpers for the sink stages: a mar_host that records emitted samples, counters and gauges
+// under a mutex; a stage made through the sinks plugin's factory; a small VRM-named skeleton and
+// a pose frame on it; a mosquitto broker started on a free loopback port.
+#pragma once
+
+#include "sinks/plugin.hpp"
+
+#include <marionette/sdk.hpp>
+
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <sys/types.h>
+
+namespace marionette::sinks::testing {
+
+// A host for one stage. Thread-safe.
+class test_host {
+ public:
+  explicit test_host(std::string pipeline = "test");
+  const mar_host* raw() const { return &host_; }
+
+  std::vector<mar_imu_sample> samples() const;
+  uint64_t counter(const std::string& name, const std::string& reason = "") const;
+  double gauge(const std::string& name) const;
+  // Waits until pred() holds (checked on every host call and every 10 ms) or timeout passes.
+  bool wait_for(const std::function<bool()>& pred,
+                std::chrono::milliseconds timeout = std::chrono::seconds(10));
+
+ private:
+  static test_host* self(const mar_host* h) { return static_cast<test_host*>(h->host_data); }
+  mar_host host_{};
+  std::string pipeline_;
+  mutable std::mutex mutex_;
+  std::condition_variable changed_;
+  std::vector<mar_imu_sample> samples_;
+  std::map<std::string, uint64_t> counters_;
+  std::map<std::string, double> gauges_;
+};
+
+// A stage of the sinks plugin, created from its id and params through the factory; stopped and
+// destroyed at the end of the scope.
+class stage_handle {
+ public:
+  stage_handle(test_host& host, const std::string& id, const nlohmann::json& params);
+  ~stage_handle();
+  stage_handle(const stage_handle&) = delete;
+  stage_handle& operator=(const stage_handle&) = delete;
+
+  bool created() const { return stage_ != nullptr; }
+  const mar_error& error() const { return error_; }
+  mar_status start();
+  void stop();
+  mar_status process(const mar_message& m) { return stage_->process(stage_, &m, &error_); }
+  mar_status process(const mar_pose_frame& f);
+  mar_status process(const mar_gesture_event& e);
+  template <class T>
+  T& object() {
+    return dynamic_cast<T&>(*sdk::detail::box_of(stage_)->object);
+  }
+
+ private:
+  mar_stage* stage_ = nullptr;
+  mar_error error_{};
+  bool started_ = false;
+};
+
+// hips, spine, chest, head, leftUpperArm, rightUpperArm (parents first).
+const mar_skeleton& small_skeleton();
+
+// A pose on small_skeleton() with distinct, normalised rotations (w x y z) per bone.
+struct test_pose {
+  explicit test_pose(uint64_t seq = 1, double t = 0.5);
+  mar_pose_frame frame{};
+  std::vector<std::array<double, 4>> rotations;
+};
+
+// A free TCP port on 127.0.0.1 (bound and released; good enough for a test).
+uint16_t free_port();
+
+// Runs /usr/sbin/mosquitto on 127.0.0.1:port with anonymous access, from start() to stop() (or
+// the end of the scope). start() returns once the port accepts connections.
+class broker {
+ public:
+  explicit broker(uint16_t port);
+  ~broker();
+  broker(const broker&) = delete;
+  broker& operator=(const broker&) = delete;
+  void start();
+  void stop();
+  uint16_t port() const { return port_; }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+
+ private:
+  uint16_t port_;
+  std::filesystem::path dir_;
+  pid_t pid_ = -1;
+};
+
+}  // namespace marionette::sinks::testing

@@ -3,6 +3,9 @@
 
 #include <cstring>
 
+// Each variant uses only some of these helpers.
+#pragma GCC diagnostic ignored "-Wunused-function"
+
 namespace {
 const mar_stage_descriptor bad_schema_descriptor{sizeof(mar_stage_descriptor),
                                                  "test.bad_schema",
@@ -76,5 +79,6 @@ extern "C" MARIONETTE_EXPORT const mar_plugin_entry marionette_plugin_entry = {
     &deinit,
     &get_factory};
 #else                   // BROKEN_KIND 0: exports no entry at all
-extern "C" MARIONETTE_EXPORT int marionette_something_else = 1;
+extern "C" MARIONETTE_EXPORT const int marionette_something_else;
+const int marionette_something_else = 1;
 #endif

@@ -48,9 +48,9 @@ inline constexpr char recognizer_params_schema[] = R"json({
       "type": "object", "additionalProperties": false, "default": {},
       "properties": {
         "templates": {"type": ["integer", "string"], "default": 1, "description": "templates per class: a count or \"all\""},
-        "threshold_rule": {"type": "string", "enum": ["scaled", "mean", "margin", "paper"], "default": "scaled"},
+        "threshold_rule": {"type": "string", "enum": ["scaled", "mean", "margin", "paper"], "default": "mean"},
         "margin_k": {"type": "number", "minimum": 0, "default": 3},
-        "scale": {"type": "number", "exclusiveMinimum": 0, "default": 1.2}
+        "scale": {"type": "number", "exclusiveMinimum": 0, "default": 1.3}
       }
     },
     "recognition": {

@@ -17,11 +17,13 @@ struct training_settings {
   std::size_t templates = 1;
   // Rejection threshold rule, from the distances D of each example to its nearest other template:
   //   "paper"   mean(D) (the paper's rule; rejects about half of genuine gestures)
+  //   "mean"    scale * mean(D) (default, scale 1.3: the best measured trade of genuine gestures
+  //             kept and unknown ones rejected, docs/recognizer.md)
   //   "margin"  mean(D) + margin_k * sd(D)
-  //   "scaled"  scale * max(mean(D) + sd(D), max(D)) (default; measured in docs/recognizer.md)
-  std::string threshold_rule = "scaled";
+  //   "scaled"  scale * max(mean(D) + sd(D), max(D))
+  std::string threshold_rule = "mean";
   double margin_k = 3.0;
-  double scale = 1.2;
+  double scale = 1.3;
   // Threshold of a class with one example (no distances to learn from); infinity accepts all.
   double single_example_threshold = dtw_infinity;
 };

@@ -59,8 +59,8 @@ TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
   o.closed_set = false;
   o.open_set = true;
   const auto open = eval(o);
-  EXPECT_NEAR(open["accuracy"].get<double>(), 0.82, 0.01);
-  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.764, 0.01);
+  EXPECT_NEAR(open["accuracy"].get<double>(), 0.812, 0.01);
+  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.904, 0.01);
 }
 
 TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {

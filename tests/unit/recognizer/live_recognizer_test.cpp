@@ -93,7 +93,11 @@ TEST(RecognizerLive, EarlyRecognitionLeadsWithTheRightClassBeforeTheEnd) {
 }
 
 TEST(RecognizerLive, GestureReplayedFasterReadsItsSpeed) {
-  const recognizer_settings s;
+  // 0.8 s is faster than any training take (1.0 to 1.4 s): the default 1.3 x mean threshold
+  // rejects it; this test is about the speed reading, so it uses the looser max-based rule.
+  recognizer_settings s;
+  s.training.threshold_rule = "scaled";
+  s.training.scale = 1.2;
   const auto classes = trained_classes(s);
   live_recognizer live(s, &classes);
   // The template lasts 1.2 s; the same motion in 0.8 s is 1.5x faster, and 1.3x as strong.

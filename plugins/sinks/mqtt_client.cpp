@@ -2,6 +2,8 @@
 
 #include <mosquitto.h>
 
+#include <algorithm>
+#include <chrono>
 #include <mutex>
 #include <stdexcept>
 
@@ -24,7 +26,7 @@ mqtt_client::mqtt_client(mqtt_settings settings, mqtt_callbacks callbacks)
   mosquitto_connect_callback_set(handle_, &handle_connect);
   mosquitto_disconnect_callback_set(handle_, &handle_disconnect);
   mosquitto_message_callback_set(handle_, &handle_message);
-  mosquitto_reconnect_delay_set(handle_, settings_.reconnect_min_s, settings_.reconnect_max_s, true);
+  mosquitto_subscribe_callback_set(handle_, &handle_subscribe);
   if (!settings_.username.empty())
     mosquitto_username_pw_set(handle_, settings_.username.c_str(),
                               settings_.password.empty() ? nullptr : settings_.password.c_str());
@@ -41,20 +43,56 @@ void mqtt_client::subscribe(std::string topic, int qos) {
 
 void mqtt_client::start() {
   if (running_) return;
+  // Our own network thread drives the handle, so the library must lock around publish.
   int rc = mosquitto_threaded_set(handle_, true);
   if (rc != MOSQ_ERR_SUCCESS) throw std::runtime_error("mosquitto_threaded_set: " + describe(rc));
   // A refused first attempt is not fatal: the network thread keeps retrying with backoff.
   rc = mosquitto_connect_async(handle_, settings_.host.c_str(), settings_.port, settings_.keepalive_s);
   if (rc == MOSQ_ERR_INVAL) throw std::runtime_error("broker: invalid host or port");
-  rc = mosquitto_loop_start(handle_);
-  if (rc != MOSQ_ERR_SUCCESS) throw std::runtime_error("mosquitto_loop_start: " + describe(rc));
+  socket_open_ = rc == MOSQ_ERR_SUCCESS;
+  {
+    std::lock_guard lock(stop_mutex_);
+    stopping_ = false;
+  }
+  thread_ = std::thread([this] { run(); });
   running_ = true;
+}
+
+void mqtt_client::run() {
+  unsigned delay = settings_.reconnect_min_s;
+  while (true) {
+    if (socket_open_) {
+      const int rc = mosquitto_loop(handle_, 100, 1);
+      {
+        std::lock_guard lock(stop_mutex_);
+        if (stopping_) return;
+      }
+      if (rc == MOSQ_ERR_SUCCESS) {
+        if (connected_) delay = settings_.reconnect_min_s;
+        continue;
+      }
+      socket_open_ = false;  // lost (the disconnect callback has run) or refused
+      handle_disconnect(handle_, this, rc);
+    }
+    // Backoff: reconnect_min_s, doubled after each failed attempt, up to reconnect_max_s.
+    {
+      std::unique_lock lock(stop_mutex_);
+      if (stop_changed_.wait_for(lock, std::chrono::seconds(delay), [this] { return stopping_; })) return;
+    }
+    socket_open_ = mosquitto_reconnect(handle_) == MOSQ_ERR_SUCCESS;
+    if (!socket_open_) delay = std::min(delay * 2, settings_.reconnect_max_s);
+  }
 }
 
 void mqtt_client::stop() {
   if (!running_) return;
   mosquitto_disconnect(handle_);
-  mosquitto_loop_stop(handle_, false);
+  {
+    std::lock_guard lock(stop_mutex_);
+    stopping_ = true;
+  }
+  stop_changed_.notify_all();
+  thread_.join();
   running_ = false;
   connected_ = false;
 }
@@ -107,6 +145,11 @@ void mqtt_client::handle_disconnect(mosquitto*, void* data, int) {
   auto* self = static_cast<mqtt_client*>(data);
   const bool was = self->connected_.exchange(false);
   if (was && self->callbacks_.on_disconnected) self->callbacks_.on_disconnected();
+}
+
+void mqtt_client::handle_subscribe(mosquitto*, void* data, int, int, const int*) {
+  auto* self = static_cast<mqtt_client*>(data);
+  if (self->callbacks_.on_subscribed) self->callbacks_.on_subscribed();
 }
 
 void mqtt_client::handle_message(mosquitto*, void* data, const mosquitto_message* m) {

@@ -4,11 +4,13 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 struct mosquitto;
@@ -31,6 +33,7 @@ struct mqtt_settings {
 struct mqtt_callbacks {
   std::function<void(bool reconnect)> on_connected;  // reconnect = not the first connection
   std::function<void()> on_disconnected;
+  std::function<void()> on_subscribed;  // the broker acknowledged a subscription
   std::function<void(std::string_view topic, std::string_view payload)> on_message;
 };
 
@@ -61,8 +64,10 @@ class mqtt_client {
   static std::string describe(int code);
 
  private:
+  void run();  // the network thread: socket I/O, and reconnection with backoff
   static void handle_connect(mosquitto*, void* self, int rc);
   static void handle_disconnect(mosquitto*, void* self, int rc);
+  static void handle_subscribe(mosquitto*, void* self, int mid, int qos_count, const int* granted);
   static void handle_message(mosquitto*, void* self, const mosquitto_message* message);
 
   mqtt_settings settings_;
@@ -70,6 +75,11 @@ class mqtt_client {
   std::vector<std::pair<std::string, int>> subscriptions_;
   mosquitto* handle_ = nullptr;
   bool running_ = false;
+  bool socket_open_ = false;  // network thread only (set by start() before the thread runs)
+  std::thread thread_;
+  std::mutex stop_mutex_;
+  std::condition_variable stop_changed_;
+  bool stopping_ = false;  // under stop_mutex_
   std::atomic<bool> connected_{false};
   bool ever_connected_ = false;  // network thread only
 };

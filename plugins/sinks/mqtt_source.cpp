@@ -13,7 +13,11 @@ mqtt_source::mqtt_source(sdk::host_ref host, const nlohmann::json& params)
     if (reconnect) this->host().count("reconnects");
     set_connected(true);
   };
-  callbacks.on_disconnected = [this] { set_connected(false); };
+  callbacks.on_disconnected = [this] {
+    set_connected(false);
+    this->host().gauge("subscribed", 0.0);
+  };
+  callbacks.on_subscribed = [this] { this->host().gauge("subscribed", 1.0); };
   callbacks.on_message = [this](std::string_view, std::string_view payload) { on_payload(payload); };
   client_ = std::make_unique<mqtt_client>(mqtt_settings_from_json(params), std::move(callbacks));
   client_->subscribe(topic_, qos);
@@ -23,6 +27,7 @@ mqtt_source::~mqtt_source() { client_->stop(); }
 
 void mqtt_source::start() {
   source_stage::start();
+  host().gauge("subscribed", 0.0);
   client_->start();
   host().info("subscribed to " + topic_);
 }

@@ -14,9 +14,9 @@
 namespace marionette::sinks {
 
 // Counters as the other sensors ("dropped" per reason, "sequence_gaps", ...), plus "messages"
-// (MQTT messages received) and "reconnects"; gauge "connected" (to the broker). Parsing runs on
-// the client's one network thread, which alone uses the parser; the host calls it makes are
-// [any-thread].
+// (MQTT messages received) and "reconnects"; gauges "connected" (to the broker) and "subscribed" (the broker
+// acknowledged the topic). Parsing runs on the client's one network thread, which alone uses the parser; the
+// host calls it makes are [any-thread].
 class mqtt_source final : public sensor::source_stage {
  public:
   static constexpr sdk::stage_info info{

@@ -3,4 +3,5 @@ marionette_add_test(marionette_sinks_tests
     sinks_test_support.cpp
     osc_test.cpp
     vmc_test.cpp
+    mqtt_test.cpp
   LIBS marionette::sinks_core)

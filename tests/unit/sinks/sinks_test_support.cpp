@@ -1,6 +1,7 @@
 #include "sinks_test_support.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
@@ -188,11 +189,13 @@ broker::broker(uint16_t port) : port_(port) {
   dir_ = std::filesystem::temp_directory_path() /
          ("marionette-mqtt-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
   std::filesystem::create_directories(dir_);
-  std::ofstream conf(dir_ / "mosquitto.conf");
-  conf << "listener " << port_ << " 127.0.0.1\n"
-       << "allow_anonymous true\n"
-       << "persistence false\n"
-       << "log_dest none\n";
+  {
+    std::ofstream conf(dir_ / "mosquitto.conf");
+    conf << "listener " << port_ << " 127.0.0.1\n"
+         << "allow_anonymous true\n"
+         << "persistence false\n"
+         << "log_dest none\n";
+  }
   start();
 }
 
@@ -206,7 +209,13 @@ void broker::start() {
   if (pid_ > 0) return;
   const std::string conf = (dir_ / "mosquitto.conf").string();
   const char* argv[] = {"/usr/sbin/mosquitto", "-c", conf.c_str(), nullptr};
-  if (posix_spawn(&pid_, argv[0], nullptr, nullptr, const_cast<char**>(argv), environ) != 0) {
+  // The broker's output goes to /dev/null, so it never holds the test's pipes open.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  for (int fd = 0; fd <= 2; ++fd) posix_spawn_file_actions_addopen(&actions, fd, "/dev/null", O_RDWR, 0);
+  const int rc = posix_spawn(&pid_, argv[0], &actions, nullptr, const_cast<char**>(argv), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
     pid_ = -1;
     throw std::runtime_error("cannot start /usr/sbin/mosquitto");
   }
@@ -217,7 +226,10 @@ void broker::start() {
       pid_ = -1;
       throw std::runtime_error("mosquitto exited at start");
     }
-    if (std::chrono::steady_clock::now() > deadline) throw std::runtime_error("mosquitto did not listen");
+    if (std::chrono::steady_clock::now() > deadline) {
+      stop();
+      throw std::runtime_error("mosquitto did not listen on " + std::to_string(port_));
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }

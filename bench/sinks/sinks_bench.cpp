@@ -26,11 +26,11 @@ using namespace marionette::sinks;
 // A 19-bone skeleton with the avatar's VRM names and a pose with non-trivial rotations.
 struct frame_19 {
   frame_19() {
-    static const char* names[] = {"hips",          "spine",         "chest",        "neck",         "head",
-                                  "leftUpperArm",  "leftLowerArm",  "leftHand",     "rightUpperArm",
-                                  "rightLowerArm", "rightHand",     "leftUpperLeg", "leftLowerLeg",
-                                  "leftFoot",      "leftToes",      "rightUpperLeg", "rightLowerLeg",
-                                  "rightFoot",     "rightToes"};
+    static const char* names[] = {"hips",          "spine",         "chest",        "neck",
+                                  "head",          "leftUpperArm",  "leftLowerArm", "leftHand",
+                                  "rightUpperArm", "rightLowerArm", "rightHand",    "leftUpperLeg",
+                                  "leftLowerLeg",  "leftFoot",      "leftToes",     "rightUpperLeg",
+                                  "rightLowerLeg", "rightFoot",     "rightToes"};
     static const int parents[] = {-1, 0, 1, 2, 3, 2, 5, 6, 2, 8, 9, 0, 11, 12, 13, 0, 15, 16, 17};
     for (int i = 0; i < 19; ++i) bones.push_back({names[i], parents[i], {0.1 * (i % 3), 0.2, 0.01 * i}});
     skeleton = {19, bones.data()};
@@ -43,7 +43,7 @@ struct frame_19 {
     frame.skeleton = &skeleton;
     frame.root[1] = 0.95;
     frame.bone_count = 19;
-    frame.rotations = reinterpret_cast<const double (*)[4]>(rotations.data());
+    frame.rotations = reinterpret_cast<const double(*)[4]>(rotations.data());
   }
   std::vector<mar_bone> bones;
   mar_skeleton skeleton{};

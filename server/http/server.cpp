@@ -85,6 +85,7 @@ class http_session : public std::enable_shared_from_this<http_session> {
     if (ec) {
       state_->bad_requests.fetch_add(1);
       version_ = 11;
+      head_ = false;
       keep_alive_ = false;
       if (ec == beast_http::error::body_limit)
         return send(error_response(status::payload_too_large, "request body too large",
@@ -102,6 +103,7 @@ class http_session : public std::enable_shared_from_this<http_session> {
     state_->requests.fetch_add(1);
     ++served_;
     version_ = req->version();
+    head_ = req->method() == beast_http::verb::head;
     keep_alive_ = req->keep_alive() && served_ < state_->settings.max_requests_per_connection;
 
     const std::string_view target = req->target();
@@ -188,6 +190,12 @@ class http_session : public std::enable_shared_from_this<http_session> {
     r.version(version_);
     r.keep_alive(keep_alive_);
     r.set(beast_http::field::server, "marionette");
+    if (head_ && !r.body().empty()) {
+      // HEAD gets the headers of the GET, without its body.
+      const auto length = r.body().size();
+      r.body().clear();
+      r.content_length(length);
+    }
     const unsigned cls = r.result_int() / 100;
     if (cls < 6) state_->by_class[cls].fetch_add(1);
     out_ = std::make_shared<response>(std::move(r));
@@ -218,6 +226,7 @@ class http_session : public std::enable_shared_from_this<http_session> {
   unsigned served_ = 0;
   unsigned version_ = 11;
   bool keep_alive_ = true;
+  bool head_ = false;
 };
 
 }  // namespace

@@ -29,7 +29,17 @@ vec3 vec3_field(const nlohmann::json& j, const char* key, const std::string& pat
 }
 
 nlohmann::json object_body(const sdk::http_request& request) {
-  nlohmann::json body = request.json();
+  nlohmann::json body;
+  try {
+    body = nlohmann::json::parse(request.body);
+  } catch (const nlohmann::json::parse_error& e) {
+    // The parser quotes the offending bytes; keep the reason printable ASCII so the error body
+    // can itself be written as JSON.
+    std::string why = e.what();
+    for (char& c : why)
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
+    throw sdk::http_error(400, "invalid JSON", why);
+  }
   if (!body.is_object()) throw sdk::http_error(400, "body must be a JSON object");
   return body;
 }

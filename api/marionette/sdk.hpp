@@ -158,10 +158,13 @@ struct http_response {
   std::string body;
 
   static http_response json(const nlohmann::json& value, int status = 200) {
-    return {status, "application/json", value.dump()};
+    // Invalid UTF-8 (e.g. quoted from a bad request body) is replaced, never thrown.
+    return {status, "application/json", value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)};
   }
   static http_response error(int status, const std::string& error, const nlohmann::json& detail = nullptr) {
-    return {status, "application/json", nlohmann::json{{"error", error}, {"detail", detail}}.dump()};
+    return {status, "application/json",
+            nlohmann::json{{"error", error}, {"detail", detail}}.dump(-1, ' ', false,
+                                                                       nlohmann::json::error_handler_t::replace)};
   }
 };
 

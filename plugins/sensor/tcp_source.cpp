@@ -128,9 +128,9 @@ void tcp_source::arm_idle_timer(uint64_t session) {
       std::chrono::duration<double>(timeout_)));
   idle_timer_.async_wait([this, session](boost::system::error_code ec) {
     if (ec || session != session_) return;
-    host().count("timeouts");
     host().warn("no data from the sensor for " + std::to_string(timeout_) + " s; closing the connection");
     end_session(session);
+    host().count("timeouts");  // after the close, so whoever sees the count sees it disconnected
   });
 }
 

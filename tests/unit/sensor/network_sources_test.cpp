@@ -146,8 +146,8 @@ TEST(SensorTcp, SilentConnectionIsClosedAfterTheTimeout) {
   ASSERT_TRUE(host.wait_for([&] { return host.gauge("connected") == 1.0; }));
   asio::write(client, asio::buffer(csv_lines(1, 3)));
   ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == 3; }));
-  ASSERT_TRUE(host.wait_for([&] { return host.counter("timeouts") == 1; }));  // then silence
-  EXPECT_EQ(host.gauge("connected"), 0.0);
+  // Then silence: the stage counts one timeout and reports itself disconnected.
+  ASSERT_TRUE(host.wait_for([&] { return host.counter("timeouts") == 1 && host.gauge("connected") == 0.0; }));
   char byte;
   boost::system::error_code ec;
   client.read_some(asio::buffer(&byte, 1), ec);  // the stage closed its end

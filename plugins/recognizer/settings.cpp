@@ -8,7 +8,7 @@ namespace {
 
 constexpr double degrees = 3.14159265358979323846 / 180.0;
 
-[[noreturn]] void bad(const std::string& field, const std::string& why) {
+[[noreturn]] void bad_setting(const std::string& field, const std::string& why) {
   throw std::invalid_argument(field + ": " + why);
 }
 
@@ -16,7 +16,7 @@ const nlohmann::json& object_at(const nlohmann::json& j, const char* key, const 
   static const nlohmann::json empty = nlohmann::json::object();
   if (!j.contains(key)) return empty;
   const auto& v = j.at(key);
-  if (!v.is_object()) bad(path + key, "must be an object");
+  if (!v.is_object()) bad_setting(path + key, "must be an object");
   return v;
 }
 
@@ -24,41 +24,41 @@ double number(const nlohmann::json& j, const char* key, double fallback, const s
               double max = 1e300) {
   if (!j.contains(key)) return fallback;
   const auto& v = j.at(key);
-  if (!v.is_number()) bad(path + key, "must be a number");
+  if (!v.is_number()) bad_setting(path + key, "must be a number");
   const double x = v.get<double>();
-  if (!(x >= min && x <= max)) bad(path + key, "out of range");
+  if (!(x >= min && x <= max)) bad_setting(path + key, "out of range");
   return x;
 }
 
 bool boolean(const nlohmann::json& j, const char* key, bool fallback, const std::string& path) {
   if (!j.contains(key)) return fallback;
-  if (!j.at(key).is_boolean()) bad(path + key, "must be a boolean");
+  if (!j.at(key).is_boolean()) bad_setting(path + key, "must be a boolean");
   return j.at(key).get<bool>();
 }
 
 std::string text(const nlohmann::json& j, const char* key, const std::string& fallback,
                  const std::string& path, std::initializer_list<const char*> allowed) {
   if (!j.contains(key)) return fallback;
-  if (!j.at(key).is_string()) bad(path + key, "must be a string");
+  if (!j.at(key).is_string()) bad_setting(path + key, "must be a string");
   const auto s = j.at(key).get<std::string>();
   if (allowed.size() == 0) return s;
   for (const char* a : allowed)
     if (s == a) return s;
-  bad(path + key, "unknown value \"" + s + "\"");
+  bad_setting(path + key, "unknown value \"" + s + "\"");
 }
 
 void check_keys(const nlohmann::json& j, const std::string& path, std::initializer_list<const char*> keys) {
   for (const auto& [k, v] : j.items()) {
     bool ok = false;
     for (const char* key : keys) ok = ok || k == key;
-    if (!ok) bad(path + k, "unknown field");
+    if (!ok) bad_setting(path + k, "unknown field");
   }
 }
 
 }  // namespace
 
 recognizer_settings parse_settings(const nlohmann::json& params) {
-  if (!params.is_object()) bad("params", "must be an object");
+  if (!params.is_object()) bad_setting("params", "must be an object");
   check_keys(params, "",
              {"features", "segmentation", "dtw", "training", "recognition", "early", "store_file"});
   recognizer_settings s;
@@ -67,7 +67,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   check_keys(f, "features.", {"channels", "normalise", "zscore_floor", "smoothing"});
   if (f.contains("channels")) {
     const auto& ch = f.at("channels");
-    if (!ch.is_array() || ch.empty()) bad("features.channels", "must be a non-empty array");
+    if (!ch.is_array() || ch.empty()) bad_setting("features.channels", "must be a non-empty array");
     s.features.channels.clear();
     for (std::size_t i = 0; i < ch.size(); ++i) {
       const std::string path = "features.channels[" + std::to_string(i) + "]";
@@ -79,11 +79,11 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
         c.name = text(ch[i], "name", "", path + ".", {});
         c.weight = number(ch[i], "weight", 1.0, path + ".", 0.0);
       } else {
-        bad(path, "must be an object or a channel name");
+        bad_setting(path, "must be an object or a channel name");
       }
-      if (!is_feature_channel(c.name)) bad(path + ".name", "unknown channel \"" + c.name + "\"");
+      if (!is_feature_channel(c.name)) bad_setting(path + ".name", "unknown channel \"" + c.name + "\"");
       for (const auto& other : s.features.channels)
-        if (other.name == c.name) bad(path + ".name", "channel \"" + c.name + "\" listed twice");
+        if (other.name == c.name) bad_setting(path + ".name", "channel \"" + c.name + "\" listed twice");
       s.features.channels.push_back(c);
     }
   }
@@ -108,7 +108,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   seg.max_duration = number(g, "max_duration", seg.max_duration, "segmentation.", 1e-9);
   seg.validate_with_gyro = boolean(g, "validate_with_gyro", seg.validate_with_gyro, "segmentation.");
   seg.min_gyro_time = number(g, "min_gyro_time", seg.min_gyro_time, "segmentation.", 0.0);
-  if (seg.min_duration >= seg.max_duration) bad("segmentation.min_duration", "must be below max_duration");
+  if (seg.min_duration >= seg.max_duration) bad_setting("segmentation.min_duration", "must be below max_duration");
 
   const auto& d = object_at(params, "dtw", "");
   check_keys(d, "dtw.", {"band", "max_length_ratio"});
@@ -124,7 +124,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
     else if (v.is_number_integer() && v.get<long>() >= 1)
       s.training.templates = v.get<std::size_t>();
     else
-      bad("training.templates", "must be a positive integer or \"all\"");
+      bad_setting("training.templates", "must be a positive integer or \"all\"");
   }
   s.training.threshold_rule = text(t, "threshold_rule", s.training.threshold_rule, "training.",
                                    {"scaled", "mean", "margin", "paper"});
@@ -146,7 +146,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
 
   s.store_file = text(params, "store_file", s.store_file, "", {});
   if (s.store_file.empty() || s.store_file.find('/') != std::string::npos || s.store_file[0] == '.')
-    bad("store_file", "must be a plain file name");
+    bad_setting("store_file", "must be a plain file name");
   return s;
 }
 

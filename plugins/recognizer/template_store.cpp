@@ -11,7 +11,7 @@ namespace marionette::recognizer {
 
 namespace {
 
-[[noreturn]] void bad(const std::string& path, const std::string& why) {
+[[noreturn]] void bad_field(const std::string& path, const std::string& why) {
   throw std::invalid_argument(path + ": " + why);
 }
 
@@ -21,7 +21,7 @@ nlohmann::json number_or_null(double x) {
 
 double number_field(const nlohmann::json& j, const char* key, const std::string& path, double fallback) {
   if (!j.contains(key) || j.at(key).is_null()) return fallback;
-  if (!j.at(key).is_number()) bad(path + "." + key, "must be a number");
+  if (!j.at(key).is_number()) bad_field(path + "." + key, "must be a number");
   return j.at(key).get<double>();
 }
 
@@ -31,9 +31,9 @@ std::vector<double> vector_field(const nlohmann::json& j, const char* key, const
   if (!j.contains(key)) return out;
   const auto& v = j.at(key);
   if (!v.is_array() || v.size() != size)
-    bad(path + "." + key, "must be an array of " + std::to_string(size) + " numbers");
+    bad_field(path + "." + key, "must be an array of " + std::to_string(size) + " numbers");
   for (const auto& x : v) {
-    if (!x.is_number()) bad(path + "." + key, "must hold numbers only");
+    if (!x.is_number()) bad_field(path + "." + key, "must hold numbers only");
     out.push_back(x.get<double>());
   }
   return out;
@@ -67,16 +67,16 @@ nlohmann::json example_to_json(const gesture_example& e) {
 }
 
 gesture_example example_from_json(const nlohmann::json& j, const std::string& path, std::size_t dims) {
-  if (!j.is_object()) bad(path, "must be an object");
+  if (!j.is_object()) bad_field(path, "must be an object");
   gesture_example e;
   if (j.contains("id")) {
     if (!j.at("id").is_string() || j.at("id").get<std::string>().empty())
-      bad(path + ".id", "must be a non-empty string");
+      bad_field(path + ".id", "must be a non-empty string");
     e.id = j.at("id").get<std::string>();
   }
-  if (!j.contains("features")) bad(path + ".features", "is required");
+  if (!j.contains("features")) bad_field(path + ".features", "is required");
   const auto& rows = j.at("features");
-  if (!rows.is_array() || rows.size() < 2) bad(path + ".features", "must be an array of at least 2 rows");
+  if (!rows.is_array() || rows.size() < 2) bad_field(path + ".features", "must be an array of at least 2 rows");
   gesture_sample& s = e.sample;
   s.features = series(dims);
   std::vector<double> row(dims);
@@ -84,18 +84,18 @@ gesture_example example_from_json(const nlohmann::json& j, const std::string& pa
     const auto& r = rows[i];
     const std::string rp = path + ".features[" + std::to_string(i) + "]";
     if (!r.is_array() || r.size() != dims)
-      bad(rp, "must be an array of " + std::to_string(dims) + " numbers");
+      bad_field(rp, "must be an array of " + std::to_string(dims) + " numbers");
     for (std::size_t d = 0; d < dims; ++d) {
-      if (!r[d].is_number()) bad(rp, "must hold numbers only");
+      if (!r[d].is_number()) bad_field(rp, "must hold numbers only");
       row[d] = r[d].get<double>();
-      if (!std::isfinite(row[d])) bad(rp, "must hold finite numbers");
+      if (!std::isfinite(row[d])) bad_field(rp, "must hold finite numbers");
     }
     s.features.values.insert(s.features.values.end(), row.begin(), row.end());
   }
   if (j.contains("t")) {
     s.features.t = vector_field(j, "t", path, rows.size());
     for (std::size_t i = 1; i < s.features.t.size(); ++i)
-      if (s.features.t[i] < s.features.t[i - 1]) bad(path + ".t", "must not decrease");
+      if (s.features.t[i] < s.features.t[i - 1]) bad_field(path + ".t", "must not decrease");
   } else {
     const double duration = number_field(j, "duration", path, 0.0);
     for (std::size_t i = 0; i < rows.size(); ++i)
@@ -108,7 +108,7 @@ gesture_example example_from_json(const nlohmann::json& j, const std::string& pa
     s.orientation = {o[0], o[1], o[2]};
   }
   if (j.contains("sub_segments")) {
-    if (!j.at("sub_segments").is_number_unsigned()) bad(path + ".sub_segments", "must be a positive integer");
+    if (!j.at("sub_segments").is_number_unsigned()) bad_field(path + ".sub_segments", "must be a positive integer");
     s.sub_segments = j.at("sub_segments").get<unsigned>();
   }
   s.offset = vector_field(j, "offset", path, dims);
@@ -140,24 +140,24 @@ nlohmann::json class_to_json(const gesture_class& c, bool full) {
 }
 
 gesture_class class_from_json(const nlohmann::json& j, std::size_t dims) {
-  if (!j.is_object()) bad("template", "must be an object");
+  if (!j.is_object()) bad_field("template", "must be an object");
   gesture_class c;
-  if (!j.contains("name") || !j.at("name").is_string()) bad("name", "is required (a string)");
+  if (!j.contains("name") || !j.at("name").is_string()) bad_field("name", "is required (a string)");
   c.name = j.at("name").get<std::string>();
-  if (!valid_class_name(c.name)) bad("name", "must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
+  if (!valid_class_name(c.name)) bad_field("name", "must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
   if (!j.contains("examples") || !j.at("examples").is_array() || j.at("examples").empty())
-    bad("examples", "must be a non-empty array");
+    bad_field("examples", "must be a non-empty array");
   const auto& ex = j.at("examples");
   for (std::size_t i = 0; i < ex.size(); ++i) {
     gesture_example e = example_from_json(ex[i], "examples[" + std::to_string(i) + "]", dims);
     if (e.id.empty()) e.id = "e" + std::to_string(i + 1);
     for (const auto& other : c.examples)
-      if (other.id == e.id) bad("examples[" + std::to_string(i) + "].id", "duplicate id \"" + e.id + "\"");
+      if (other.id == e.id) bad_field("examples[" + std::to_string(i) + "].id", "duplicate id \"" + e.id + "\"");
     c.examples.push_back(std::move(e));
   }
   if (j.contains("threshold") && !j.at("threshold").is_null()) {
     if (!j.at("threshold").is_number() || j.at("threshold").get<double>() < 0)
-      bad("threshold", "must be a number >= 0");
+      bad_field("threshold", "must be a number >= 0");
     c.threshold = j.at("threshold").get<double>();
     c.threshold_fixed = !j.contains("threshold_rule") || j.at("threshold_rule") == "fixed";
     if (j.contains("threshold_rule") && j.at("threshold_rule").is_string())
@@ -171,7 +171,7 @@ gesture_class class_from_json(const nlohmann::json& j, std::size_t dims) {
           c.templates.push_back(k);
           found = true;
         }
-      if (!found) bad("templates", "names an unknown example " + id.dump());
+      if (!found) bad_field("templates", "names an unknown example " + id.dump());
     }
   }
   return c;
@@ -185,9 +185,9 @@ nlohmann::json store_to_json(const std::vector<gesture_class>& classes, std::siz
 
 std::vector<gesture_class> store_from_json(const nlohmann::json& j, std::size_t dims) {
   if (!j.is_object() || !j.contains("classes") || !j.at("classes").is_array())
-    bad("classes", "must be an array");
+    bad_field("classes", "must be an array");
   if (j.contains("dims") && j.at("dims") != dims)
-    bad("dims", "the set has " + j.at("dims").dump() + " feature dimensions, this recognizer " +
+    bad_field("dims", "the set has " + j.at("dims").dump() + " feature dimensions, this recognizer " +
                     std::to_string(dims));
   std::vector<gesture_class> out;
   const auto& list = j.at("classes");
@@ -195,10 +195,10 @@ std::vector<gesture_class> store_from_json(const nlohmann::json& j, std::size_t 
     try {
       gesture_class c = class_from_json(list[i], dims);
       for (const auto& other : out)
-        if (other.name == c.name) bad("name", "duplicate class \"" + c.name + "\"");
+        if (other.name == c.name) bad_field("name", "duplicate class \"" + c.name + "\"");
       out.push_back(std::move(c));
     } catch (const std::invalid_argument& e) {
-      bad("classes[" + std::to_string(i) + "]", e.what());
+      bad_field("classes[" + std::to_string(i) + "]", e.what());
     }
   }
   return out;

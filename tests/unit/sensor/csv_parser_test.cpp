@@ -12,7 +12,7 @@ namespace {
 
 using testing::collecting_receiver;
 
-collecting_receiver parse(const std::string& text, parser_settings settings = {}) {
+collecting_receiver parse_csv(const std::string& text, parser_settings settings = {}) {
   csv_parser parser(settings);
   collecting_receiver out;
   parser.feed(text, 100.0, out);
@@ -21,7 +21,7 @@ collecting_receiver parse(const std::string& text, parser_settings settings = {}
 }
 
 TEST(SensorCsv, DefaultColumnsInSiUnits) {
-  const auto out = parse("0.01,0.1,-0.2,0.3,0.5,-0.25,9.81,20.5,-3,-40.25,1\n");
+  const auto out = parse_csv("0.01,0.1,-0.2,0.3,0.5,-0.25,9.81,20.5,-3,-40.25,1\n");
   ASSERT_EQ(out.samples.size(), 1u);
   const mar_imu_sample& s = out.samples[0];
   EXPECT_EQ(s.t, 0.01);
@@ -45,7 +45,7 @@ TEST(SensorCsv, DefaultColumnsInSiUnits) {
 }
 
 TEST(SensorCsv, SevenAndTenFieldLines) {
-  const auto out = parse("1,0,0,0,0,0,9.8\n2,0,0,0,0,0,9.8,1,2,3\n");
+  const auto out = parse_csv("1,0,0,0,0,0,9.8\n2,0,0,0,0,0,9.8,1,2,3\n");
   ASSERT_EQ(out.samples.size(), 2u);
   EXPECT_EQ(out.samples[0].flags, 0u);
   EXPECT_TRUE(std::isnan(out.samples[0].mag[0]));
@@ -56,7 +56,7 @@ TEST(SensorCsv, SevenAndTenFieldLines) {
 }
 
 TEST(SensorCsv, HeaderReordersAndConvertsUnits) {
-  const auto out = parse(
+  const auto out = parse_csv(
       "t_ms,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,mx_gauss,my_gauss,mz_gauss,temp_c,buttons\n"
       "1500,0,0,1,180,-90,0,0.2,0,-0.4,24.5,1\n");
   ASSERT_EQ(out.samples.size(), 1u) << out.drops_total();
@@ -72,7 +72,7 @@ TEST(SensorCsv, HeaderReordersAndConvertsUnits) {
 }
 
 TEST(SensorCsv, HeaderWithoutTimeOrMagUsesHostTime) {
-  const auto out = parse("gx,gy,gz,ax_ms2,ay_ms2,az_ms2\n0.1,0.2,0.3,1,2,3\n");
+  const auto out = parse_csv("gx,gy,gz,ax_ms2,ay_ms2,az_ms2\n0.1,0.2,0.3,1,2,3\n");
   ASSERT_EQ(out.samples.size(), 1u);
   EXPECT_EQ(out.samples[0].t, 100.0);
   EXPECT_EQ(out.samples[0].flags, MAR_IMU_HOST_TIME);
@@ -80,7 +80,7 @@ TEST(SensorCsv, HeaderWithoutTimeOrMagUsesHostTime) {
 }
 
 TEST(SensorCsv, SecondsMicrosecondsNanoteslaAndSequence) {
-  const auto out = parse(
+  const auto out = parse_csv(
       "seq,t_us,gx_rads,gy,gz,ax,ay,az,mx_nt,my_ut,mz\n7,2500000,0,0,0,0,0,1,1000,1,1\n9,2510000,0,0,0,0,0,1,"
       "1,1,1\n");
   ASSERT_EQ(out.samples.size(), 2u);
@@ -94,7 +94,7 @@ TEST(SensorCsv, SecondsMicrosecondsNanoteslaAndSequence) {
 
 TEST(SensorCsv, MilliGAndMilliGauss) {
   const auto out =
-      parse("t,gx,gy,gz,ax_mg,ay_mg,az_mg,mx_mgauss,my_mgauss,mz_mgauss\n0,0,0,0,-500,0,1000,200,0,-400\n");
+      parse_csv("t,gx,gy,gz,ax_mg,ay_mg,az_mg,mx_mgauss,my_mgauss,mz_mgauss\n0,0,0,0,-500,0,1000,200,0,-400\n");
   ASSERT_EQ(out.samples.size(), 1u);
   EXPECT_DOUBLE_EQ(out.samples[0].accel[0], -0.5 * 9.80665);
   EXPECT_DOUBLE_EQ(out.samples[0].accel[2], 9.80665);
@@ -103,7 +103,7 @@ TEST(SensorCsv, MilliGAndMilliGauss) {
 }
 
 TEST(SensorCsv, EmptyMagCellsMeanNoMagnetometer) {
-  const auto out = parse("1,0,0,0,0,0,9.8,,,,0\n");
+  const auto out = parse_csv("1,0,0,0,0,0,9.8,,,,0\n");
   ASSERT_EQ(out.samples.size(), 1u);
   EXPECT_EQ(out.samples[0].flags, 0u);
 }
@@ -116,7 +116,7 @@ TEST(SensorCsv, InvalidHeadersAreMalformedAndKeepTheLayout) {
       "t,gx,gy,gz,ax,ay,az,mx,my\n",  // incomplete magnetometer
   };
   for (const char* header : bad) {
-    const auto out = parse(std::string(header) + "1,0,0,0,0,0,9.8,1,2,3\n");
+    const auto out = parse_csv(std::string(header) + "1,0,0,0,0,0,9.8,1,2,3\n");
     EXPECT_EQ(out.drops.at("malformed"), 1u) << header;
     ASSERT_EQ(out.samples.size(), 1u) << header;  // read with the default layout
     EXPECT_EQ(out.samples[0].mag[0], 1.0);
@@ -124,7 +124,7 @@ TEST(SensorCsv, InvalidHeadersAreMalformedAndKeepTheLayout) {
 }
 
 TEST(SensorCsv, UnknownColumnsAreIgnored) {
-  const auto out = parse("t,label,gx,gy,gz,ax,ay,az\n0.5,fist,1,2,3,4,5,6\n");
+  const auto out = parse_csv("t,label,gx,gy,gz,ax,ay,az\n0.5,fist,1,2,3,4,5,6\n");
   ASSERT_EQ(out.samples.size(), 1u);
   EXPECT_EQ(out.samples[0].gyro[0], 1.0);
   EXPECT_EQ(out.samples[0].accel[2], 6.0);
@@ -151,7 +151,7 @@ TEST(SensorCsv, EveryRejectionReasonIsCounted) {
       "# a comment\n"
       "\n"
       "11,0,0,0,0,0,9.8\r\n";  // good, CRLF
-  const auto out = parse(text, settings);
+  const auto out = parse_csv(text, settings);
   EXPECT_EQ(out.samples.size(), 2u);
   EXPECT_EQ(out.drops.at("malformed"), 4u);
   EXPECT_EQ(out.drops.at("not_finite"), 3u);
@@ -166,13 +166,13 @@ TEST(SensorCsv, RangeLimitsAreConfigurable) {
   parser_settings settings;
   settings.limits.gyro_dps = 250;
   settings.limits.accel_g = 2;
-  const auto out = parse("1,4.3,0,0,0,0,9.8\n2,4.4,0,0,0,0,9.8\n3,0,0,0,0,0,19.7\n", settings);
+  const auto out = parse_csv("1,4.3,0,0,0,0,9.8\n2,4.4,0,0,0,0,9.8\n3,0,0,0,0,0,19.7\n", settings);
   ASSERT_EQ(out.samples.size(), 1u);  // 4.3 rad/s < 250 dps = 4.363 rad/s < 4.4
   EXPECT_EQ(out.drops.at("out_of_range"), 2u);
 }
 
 TEST(SensorCsv, ButtonEdges) {
-  const auto out = parse(
+  const auto out = parse_csv(
       "1,0,0,0,0,0,9.8,0,0,0,0\n2,0,0,0,0,0,9.8,0,0,0,3\n3,0,0,0,0,0,9.8,0,0,0,2\n4,0,0,0,0,0,9.8,0,0,0,0\n");
   ASSERT_EQ(out.samples.size(), 4u);
   EXPECT_EQ(out.samples[1].pressed, 3u);
@@ -187,7 +187,7 @@ TEST(SensorCsv, SplitAtEveryByteBoundaryGivesTheSameSamples) {
   const std::string text =
       "t,gx_dps,gy_dps,gz_dps,ax_g,ay_g,az_g,buttons\n0.01,1,2,3,0,0,1,0\nbad line\n0.02,4,5,6,0,0,1,1\n"
       "0.03,7,8,9,0,0.5,1,0\n";
-  const auto whole = parse(text);
+  const auto whole = parse_csv(text);
   ASSERT_EQ(whole.samples.size(), 3u);
   for (std::size_t a = 0; a <= text.size(); ++a) {
     for (std::size_t b = a; b <= text.size(); b += 7) {

@@ -12,7 +12,7 @@ namespace {
 
 using testing::collecting_receiver;
 
-collecting_receiver parse(const std::string& text, parser_settings settings = {}) {
+collecting_receiver parse_json(const std::string& text, parser_settings settings = {}) {
   json_parser parser(settings);
   collecting_receiver out;
   parser.feed(text, 50.0, out);
@@ -21,7 +21,7 @@ collecting_receiver parse(const std::string& text, parser_settings settings = {}
 }
 
 TEST(SensorJson, FullObject) {
-  const auto out = parse(
+  const auto out = parse_json(
       R"({"t":1.25,"seq":7,"gyro":[0.1,0,-0.5],"accel":[0,0.5,9.81],"mag":[20,0,-40],"buttons":1,"temp":24.5})"
       "\n");
   ASSERT_EQ(out.samples.size(), 1u);
@@ -43,7 +43,7 @@ TEST(SensorJson, FullObject) {
 
 TEST(SensorJson, MinimalObjectUsesHostTimeAndRunningSequence) {
   const auto out =
-      parse("{\"gyro\":[0,0,0],\"accel\":[0,0,9.8]}\n{\"gyro\":[0,0,0],\"accel\":[0,0,9.8],\"mag\":null}");
+      parse_json("{\"gyro\":[0,0,0],\"accel\":[0,0,9.8]}\n{\"gyro\":[0,0,0],\"accel\":[0,0,9.8],\"mag\":null}");
   ASSERT_EQ(out.samples.size(), 2u);
   EXPECT_EQ(out.samples[0].t, 50.0);
   EXPECT_EQ(out.samples[0].flags, MAR_IMU_HOST_TIME);
@@ -54,7 +54,7 @@ TEST(SensorJson, MinimalObjectUsesHostTimeAndRunningSequence) {
 
 TEST(SensorJson, UnitSuffixes) {
   const auto out =
-      parse(R"({"t_ms":2000,"gyro_dps":[90,0,0],"accel_g":[0,0,-1],"mag_gauss":[0.5,0,0],"temp_c":30})"
+      parse_json(R"({"t_ms":2000,"gyro_dps":[90,0,0],"accel_g":[0,0,-1],"mag_gauss":[0.5,0,0],"temp_c":30})"
             "\n");
   ASSERT_EQ(out.samples.size(), 1u);
   EXPECT_DOUBLE_EQ(out.samples[0].t, 2.0);
@@ -87,7 +87,7 @@ TEST(SensorJson, EveryRejectionReasonIsCounted) {
                            "\n"                                           // time_backwards
                            + "{\"t\":3," + std::string(300, ' ') + "}\n"  // overlong_line
                            + R"({"t":4,"gyro":[0,0,0],"accel":[0,0,9.8],"extra":{"x":1}})" + "\n";
-  const auto out = parse(text, settings);
+  const auto out = parse_json(text, settings);
   ASSERT_EQ(out.samples.size(), 2u);
   EXPECT_EQ(out.samples[1].t, 4.0);
   EXPECT_EQ(out.drops.at("malformed") + out.drops.count("not_finite"), 7u);
@@ -97,7 +97,7 @@ TEST(SensorJson, EveryRejectionReasonIsCounted) {
 }
 
 TEST(SensorJson, SequenceGapsAreCounted) {
-  const auto out = parse(R"({"seq":1,"gyro":[0,0,0],"accel":[0,0,9.8]})"
+  const auto out = parse_json(R"({"seq":1,"gyro":[0,0,0],"accel":[0,0,9.8]})"
                          "\n"
                          R"({"seq":2,"gyro":[0,0,0],"accel":[0,0,9.8]})"
                          "\n"

@@ -69,7 +69,8 @@ inline constexpr char recognizer_params_schema[] = R"json({
         "min_progress": {"type": "number", "minimum": 0, "maximum": 1, "default": 0.2}
       }
     },
-    "store_file": {"type": "string", "minLength": 1, "pattern": "^[A-Za-z0-9._-]+$", "default": "templates.json"}
+    "store_file": {"type": "string", "minLength": 1, "pattern": "^[A-Za-z0-9._-]+$", "default": "templates.json"},
+    "initial_templates": {"type": "string", "default": "", "description": "template export that seeds a data dir with no store yet (empty: start empty)"}
   }
 })json";
 

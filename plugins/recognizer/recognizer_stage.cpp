@@ -57,12 +57,24 @@ recognizer_stage::recognizer_stage(sdk::host_ref host, const nlohmann::json& par
   if (dims_ == 0)
     throw sdk::bad_params("features.channels: no channel a motion sample carries (\"extra\" is for files)");
   const std::string dir = host.data_dir();
-  if (!dir.empty()) {
-    store_path_ = std::filesystem::path(dir) / settings_.store_file;
+  if (!dir.empty()) store_path_ = std::filesystem::path(dir) / settings_.store_file;
+  // The seed is read only while there is no store: afterwards the user's edits (deletions too) win.
+  const bool seed =
+      !settings_.initial_templates.empty() && (store_path_.empty() || !std::filesystem::exists(store_path_));
+  if (seed) {
+    if (!std::filesystem::is_regular_file(settings_.initial_templates))
+      throw sdk::bad_params("initial_templates: " + settings_.initial_templates + ": no such file");
+    try {
+      classes_ = load_store(settings_.initial_templates, dims_);  // its errors name the file
+    } catch (const std::exception& e) {
+      throw sdk::bad_params(std::string("initial_templates: ") + e.what());
+    }
+  } else if (!store_path_.empty()) {
     classes_ = load_store(store_path_, dims_);
-    for (auto& c : classes_) train_class(c, settings_.training, settings_.dtw);
-    for (const auto& c : classes_) next_example_ += c.examples.size();
   }
+  for (auto& c : classes_) train_class(c, settings_.training, settings_.dtw);
+  for (const auto& c : classes_) next_example_ += c.examples.size();
+  if (seed && !store_path_.empty()) save_store(store_path_, classes_, dims_);
   live_ = std::make_unique<live_recognizer>(settings_, &classes_);
   state_ext_.describe = &recognizer_stage::describe_state;
   add_routes();

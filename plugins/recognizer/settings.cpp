@@ -60,7 +60,8 @@ void check_keys(const nlohmann::json& j, const std::string& path, std::initializ
 recognizer_settings parse_settings(const nlohmann::json& params) {
   if (!params.is_object()) bad_setting("params", "must be an object");
   check_keys(params, "",
-             {"features", "segmentation", "dtw", "training", "recognition", "early", "store_file"});
+             {"features", "segmentation", "dtw", "training", "recognition", "early", "store_file",
+              "initial_templates"});
   recognizer_settings s;
 
   const auto& f = object_at(params, "features", "");
@@ -108,7 +109,8 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   seg.max_duration = number(g, "max_duration", seg.max_duration, "segmentation.", 1e-9);
   seg.validate_with_gyro = boolean(g, "validate_with_gyro", seg.validate_with_gyro, "segmentation.");
   seg.min_gyro_time = number(g, "min_gyro_time", seg.min_gyro_time, "segmentation.", 0.0);
-  if (seg.min_duration >= seg.max_duration) bad_setting("segmentation.min_duration", "must be below max_duration");
+  if (seg.min_duration >= seg.max_duration)
+    bad_setting("segmentation.min_duration", "must be below max_duration");
 
   const auto& d = object_at(params, "dtw", "");
   check_keys(d, "dtw.", {"band", "max_length_ratio"});
@@ -147,6 +149,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   s.store_file = text(params, "store_file", s.store_file, "", {});
   if (s.store_file.empty() || s.store_file.find('/') != std::string::npos || s.store_file[0] == '.')
     bad_setting("store_file", "must be a plain file name");
+  s.initial_templates = text(params, "initial_templates", s.initial_templates, "", {});
   return s;
 }
 
@@ -183,7 +186,8 @@ nlohmann::json settings_to_json(const recognizer_settings& s) {
            {{"enabled", s.early.enabled},
             {"interval", s.early.interval},
             {"min_progress", s.early.min_progress}}},
-          {"store_file", s.store_file}};
+          {"store_file", s.store_file},
+          {"initial_templates", s.initial_templates}};
 }
 
 }  // namespace marionette::recognizer

@@ -27,6 +27,9 @@ struct recognizer_settings {
   classifier_settings classifier;  // its dtw is kept equal to `dtw`
   early_settings early;
   std::string store_file = "templates.json";  // inside the stage's data dir
+  // A template export (GET /api/templates?export=1) that seeds a data dir with no store file yet;
+  // "" = start empty. Relative paths are from the daemon's working directory.
+  std::string initial_templates;
 };
 
 // Reads params (defaults filled in or not); throws std::invalid_argument naming the field.

@@ -76,7 +76,8 @@ gesture_example example_from_json(const nlohmann::json& j, const std::string& pa
   }
   if (!j.contains("features")) bad_field(path + ".features", "is required");
   const auto& rows = j.at("features");
-  if (!rows.is_array() || rows.size() < 2) bad_field(path + ".features", "must be an array of at least 2 rows");
+  if (!rows.is_array() || rows.size() < 2)
+    bad_field(path + ".features", "must be an array of at least 2 rows");
   gesture_sample& s = e.sample;
   s.features = series(dims);
   std::vector<double> row(dims);
@@ -108,7 +109,8 @@ gesture_example example_from_json(const nlohmann::json& j, const std::string& pa
     s.orientation = {o[0], o[1], o[2]};
   }
   if (j.contains("sub_segments")) {
-    if (!j.at("sub_segments").is_number_unsigned()) bad_field(path + ".sub_segments", "must be a positive integer");
+    if (!j.at("sub_segments").is_number_unsigned())
+      bad_field(path + ".sub_segments", "must be a positive integer");
     s.sub_segments = j.at("sub_segments").get<unsigned>();
   }
   s.offset = vector_field(j, "offset", path, dims);
@@ -152,7 +154,8 @@ gesture_class class_from_json(const nlohmann::json& j, std::size_t dims) {
     gesture_example e = example_from_json(ex[i], "examples[" + std::to_string(i) + "]", dims);
     if (e.id.empty()) e.id = "e" + std::to_string(i + 1);
     for (const auto& other : c.examples)
-      if (other.id == e.id) bad_field("examples[" + std::to_string(i) + "].id", "duplicate id \"" + e.id + "\"");
+      if (other.id == e.id)
+        bad_field("examples[" + std::to_string(i) + "].id", "duplicate id \"" + e.id + "\"");
     c.examples.push_back(std::move(e));
   }
   if (j.contains("threshold") && !j.at("threshold").is_null()) {
@@ -188,7 +191,7 @@ std::vector<gesture_class> store_from_json(const nlohmann::json& j, std::size_t 
     bad_field("classes", "must be an array");
   if (j.contains("dims") && j.at("dims") != dims)
     bad_field("dims", "the set has " + j.at("dims").dump() + " feature dimensions, this recognizer " +
-                    std::to_string(dims));
+                          std::to_string(dims));
   std::vector<gesture_class> out;
   const auto& list = j.at("classes");
   for (std::size_t i = 0; i < list.size(); ++i) {

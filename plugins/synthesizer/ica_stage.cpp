@@ -75,6 +75,13 @@ ica_stage::ica_stage(sdk::host_ref host, const nlohmann::json& params)
     player_.set_idle(std::make_shared<avatar_clip>(idle->clip));
   }
   for (const std::string& p : mappings_.load(database_)) this->host().warn("mapping skipped: " + p);
+  if (const std::string seed = params.value("initial_mappings", std::string()); !seed.empty()) {
+    try {
+      mappings_.seed(seed, database_);
+    } catch (const std::invalid_argument& e) {
+      throw sdk::bad_params(std::string("initial_mappings: ") + e.what());
+    }
+  }
   add_routes();
 }
 

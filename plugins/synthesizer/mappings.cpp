@@ -141,6 +141,28 @@ std::vector<std::string> mapping_store::load(const motion_database& clips) {
   return problems;
 }
 
+void mapping_store::seed(const std::string& seed_file, const motion_database& clips) {
+  if (!file_.empty() && std::filesystem::exists(file_)) return;
+  std::ifstream in(seed_file);
+  if (!in) throw std::invalid_argument(seed_file + ": no such file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const nlohmann::json doc = nlohmann::json::parse(text.str(), nullptr, false);
+  if (!doc.is_object() || !doc.contains("mappings") || !doc["mappings"].is_array())
+    throw std::invalid_argument(seed_file + ": not a mappings file ({\"mappings\": [...]})");
+  std::map<std::string, mapping> seeded;
+  for (std::size_t i = 0; i < doc["mappings"].size(); ++i) {
+    try {
+      mapping m = parse_mapping(doc["mappings"][i], clips);
+      seeded[m.id] = std::move(m);
+    } catch (const sdk::http_error& e) {
+      throw std::invalid_argument(seed_file + ": mappings[" + std::to_string(i) + "]: " + e.detail().dump());
+    }
+  }
+  mappings_ = std::move(seeded);
+  save();
+}
+
 const mapping* mapping_store::find(const std::string& id) const {
   auto it = mappings_.find(id);
   return it == mappings_.end() ? nullptr : &it->second;

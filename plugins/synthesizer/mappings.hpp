@@ -43,6 +43,10 @@ class mapping_store {
  public:
   explicit mapping_store(std::string file = "");                // "" = not persisted
   std::vector<std::string> load(const motion_database& clips);  // problems, one per skipped mapping
+  // Fills a store that has no file yet from `seed_file` (same format) and persists it; a store
+  // with a file keeps it, so edits and deletions survive. Throws std::invalid_argument naming the
+  // seed file and the mapping on any problem: a seed is shipped configuration, not user data.
+  void seed(const std::string& seed_file, const motion_database& clips);
 
   const std::map<std::string, mapping>& all() const { return mappings_; }
   const mapping* find(const std::string& id) const;

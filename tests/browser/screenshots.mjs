@@ -20,7 +20,7 @@ const save = async (name) => {
   console.log(path.join(out, `${name}.png`));
 };
 await page.goto(base + '/');
-await page.waitForFunction(() => window.marionette && window.marionette.connected && window.marionette.seeded !== null, null, { timeout: 30000 });
+await page.waitForFunction(() => window.marionette && window.marionette.connected, null, { timeout: 30000 });
 // a recognized kick or punch, captured while the clip plays
 await page.waitForFunction(() => {
   const g = window.marionette.lastGesture;

@@ -1,14 +1,9 @@
-// Seeds the demo: when the pipeline replays a file from data/demo/ and the recognizer has no
-// templates and the synthesizer no mappings, imports the bundled ones (web/vendor/demo/, copied
-// from data/demo/ by `npm run build`). The stages have no parameter to load them at start.
+// Restores the demo's templates and mappings (web/vendor/demo/, copied from data/demo/ by
+// `npm run build`) after they were edited or deleted. The daemon seeds a fresh data dir itself
+// (the stages' initial_templates and initial_mappings params in config/default.json).
 import { api } from './api.js';
 
-export async function is_demo_pipeline() {
-  const pipeline = await api('GET', '/api/pipeline');
-  return (pipeline.stages || []).some((s) => String((s.params || {}).file || '').includes('data/demo/'));
-}
-
-// Imports what is missing; returns a short description of what it did.
+// Imports what is missing (everything missing with force); returns a short description.
 export async function seed_demo({ force = false } = {}) {
   const [templates, mappings] = await Promise.all([api('GET', '/api/templates'), api('GET', '/api/mappings')]);
   const done = [];

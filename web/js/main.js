@@ -9,7 +9,7 @@ import { avatar } from './avatar.js';
 import { motion_plots } from './plots.js';
 import { gesture_panel } from './gesture_panel.js';
 import { authoring } from './authoring.js';
-import { is_demo_pipeline, seed_demo } from './demo_seed.js';
+import { seed_demo } from './demo_seed.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -22,7 +22,6 @@ const state = {
   lastGesture: null,
   skeleton: null,
   reconnects: 0,
-  seeded: null,
   render_ms: 0,      // smoothed time of one scene render (CPU side), ms
   plot_ms: 0,        // smoothed time of drawing the plots, ms
   frame_ms: 0,       // the page's own work in the last animation frame (pose, render, plots), ms
@@ -204,11 +203,5 @@ async function start() {
   await refresh_pipeline();
   author.init_done = author.init();
   await author.init_done;
-  await guarded('demo', async () => {
-    if (await is_demo_pipeline()) {
-      state.seeded = await seed_demo();
-      if (state.seeded) await Promise.all([author.refresh_templates(), author.refresh_mappings()]);
-    }
-  });
 }
 start();

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "recognizer_stage.hpp"
@@ -164,6 +165,46 @@ TEST(RecognizerStage, TemplatesPersistAcrossARestart) {
   ASSERT_EQ(after.body["templates"].size(), 1u);
   EXPECT_EQ(after.body["templates"][0]["name"], "shake");
   std::filesystem::remove_all(dir);
+}
+
+TEST(RecognizerStage, InitialTemplatesSeedAnEmptyDataDirOnlyOnce) {
+  const std::string source = fresh_dir("seed-source");
+  const std::string seed = source + "/export.json";
+  {
+    test_host host(source);
+    live_stage s(host);
+    ASSERT_EQ(s.request("POST", "/api/templates", class_body("shake", 1).dump()).status, 201);
+    std::ofstream(seed) << s.request("GET", "/api/templates?export=1").body.dump();
+  }
+  const std::string dir = fresh_dir("seeded");
+  const std::string params = nlohmann::json{{"initial_templates", seed}}.dump();
+  {
+    test_host host(dir);
+    live_stage s(host, params);
+    const auto list = s.request("GET", "/api/templates");
+    ASSERT_EQ(list.body["templates"].size(), 1u);
+    EXPECT_EQ(list.body["templates"][0]["name"], "shake");
+    s.play(synthetic_gesture(1, 1.2, 1.05));
+    ASSERT_FALSE(host.events.empty());
+    EXPECT_EQ(host.events.back().kind, MAR_GESTURE_RECOGNIZED);
+    EXPECT_EQ(host.events.back().name, "shake");
+    EXPECT_EQ(s.request("DELETE", "/api/templates/{name}", "", "shake").status, 200);
+  }
+  {  // the deletion survives a restart: the seed is not applied over an existing store
+    test_host host(dir);
+    live_stage s(host, params);
+    EXPECT_TRUE(s.request("GET", "/api/templates").body["templates"].empty());
+  }
+  const auto* factory = static_cast<const mar_stage_factory*>(
+      recognizer_plugin_entry()->get_factory(MARIONETTE_STAGE_FACTORY_ID));
+  test_host host(fresh_dir("seed-missing"));
+  const std::string missing = nlohmann::json{{"initial_templates", source + "/none.json"}}.dump();
+  mar_error error{};
+  EXPECT_EQ(factory->create(factory, 0, &host.table, missing.c_str(), &error), nullptr);
+  EXPECT_EQ(std::string(error.message), "initial_templates: " + source + "/none.json: no such file");
+  std::filesystem::remove_all(source);
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove_all(host.dir);
 }
 
 TEST(RecognizerStage, RestErrorsSayWhy) {

@@ -82,16 +82,18 @@ class SynthesizerStage : public ::testing::Test {
     const mar_plugin_entry* entry = marionette_synthesizer_plugin_entry();
     factory_ = static_cast<const mar_stage_factory*>(entry->get_factory(MARIONETTE_STAGE_FACTORY_ID));
     ASSERT_NE(factory_, nullptr);
-    const std::string params = nlohmann::json{
-        {"clips_dir", (dir_ / "clips").string()},
-        {"tick_interval", 1.0 / 60},
-        {"idle_after", 0.1},
-        {"return_time", 0.3},
-        {"blend_in_time", 0.1},
-        {"history", 10.0},
-        {"idle_clip", ""}}.dump();
+    nlohmann::json params{{"clips_dir", (dir_ / "clips").string()},
+                          {"tick_interval", 1.0 / 60},
+                          {"idle_after", 0.1},
+                          {"return_time", 0.3},
+                          {"blend_in_time", 0.1},
+                          {"history", 10.0},
+                          {"idle_clip", ""}};
+    params.update(extra_params_);
     mar_error error{};
-    stage_ = factory_->create(factory_, 0, &host_->table, params.c_str(), &error);
+    stage_ = factory_->create(factory_, 0, &host_->table, params.dump().c_str(), &error);
+    create_error_ = error.message;
+    if (expect_create_failure_) return;
     ASSERT_NE(stage_, nullptr) << error.message;
     rest_ = static_cast<const mar_rest_extension*>(stage_->get_extension(stage_, MARIONETTE_EXT_REST));
     ASSERT_NE(rest_, nullptr);
@@ -201,6 +203,9 @@ class SynthesizerStage : public ::testing::Test {
   }
 
   fs::path dir_;
+  nlohmann::json extra_params_ = nlohmann::json::object();
+  bool expect_create_failure_ = false;
+  std::string create_error_;
   std::unique_ptr<test_host> host_;
   const mar_stage_factory* factory_ = nullptr;
   mar_stage* stage_ = nullptr;
@@ -303,6 +308,36 @@ TEST_F(SynthesizerStage, MappingsAreValidatedAndPersisted) {
   EXPECT_EQ(m1["alpha"], 0.9);
   EXPECT_EQ(call("DELETE", "/api/mappings/m1").status, 204);
   EXPECT_EQ(call("GET", "/api/mappings/m1").status, 404);
+}
+
+TEST_F(SynthesizerStage, InitialMappingsSeedAnEmptyDataDirOnlyOnce) {
+  const fs::path seed = dir_ / "seed.json";
+  std::ofstream(seed) << R"({"mappings": [)" << kick_mapping << "]}";
+  destroy();
+  extra_params_["initial_mappings"] = seed.string();
+  create();
+  auto all = nlohmann::json::parse(call("GET", "/api/mappings").body)["mappings"];
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0]["id"], "kick-style");
+  EXPECT_TRUE(fs::exists(dir_ / "data" / "mappings.json"));
+  // The user's deletion survives a restart: the seed is not applied over an existing store.
+  EXPECT_EQ(call("DELETE", "/api/mappings/kick-style").status, 204);
+  destroy();
+  create();
+  all = nlohmann::json::parse(call("GET", "/api/mappings").body)["mappings"];
+  EXPECT_TRUE(all.empty());
+  // A seed that names a missing clip stops the stage, naming the param, the file and the entry.
+  destroy();
+  fs::remove(dir_ / "data" / "mappings.json");
+  std::ofstream(seed) << R"({"mappings": [{"gesture": "kick", "clip": "nope", "joints": ["rightLeg"]}]})";
+  expect_create_failure_ = true;
+  create();
+  EXPECT_EQ(stage_, nullptr);
+  EXPECT_EQ(create_error_,
+            "initial_mappings: " + seed.string() + ": mappings[0]: \"clip: no clip named 'nope'\"");
+  extra_params_["initial_mappings"] = (dir_ / "missing.json").string();
+  create();
+  EXPECT_EQ(create_error_, "initial_mappings: " + (dir_ / "missing.json").string() + ": no such file");
 }
 
 TEST_F(SynthesizerStage, RecognizedGestureMovesTheMappedJointsAndFasterIsDifferent) {

@@ -2,12 +2,12 @@
 // through a local mosquitto broker (publish, a subscriber counts) against a baseline of raw UDP
 // loopback datagrams carrying the same payloads, in the same process.
 #include "sinks/mqtt_client.hpp"
-#include "sinks/pose_binary.hpp"
 #include "sinks/pose_json.hpp"
 #include "sinks/vmc_frame.hpp"
 #include "sinks_test_support.hpp"
 
 #include <benchmark/benchmark.h>
+#include <marionette/pose_codec.hpp>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -82,7 +82,7 @@ void BM_PoseBinaryPerFrame(benchmark::State& state) {
   std::string out;
   for (auto _ : state) {
     out.clear();
-    encode_pose_binary(f.frame, out);
+    marionette::mpos::encode(f.frame, out);
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["bytes"] = static_cast<double>(out.size());
@@ -94,7 +94,7 @@ std::string payload_for(bool binary) {
   const frame_19 f;
   std::string out;
   if (binary)
-    encode_pose_binary(f.frame, out);
+    marionette::mpos::encode(f.frame, out);
   else
     encode_pose_json(f.frame, out);
   return out;

@@ -1,7 +1,8 @@
 #include "sinks/mqtt_sink.hpp"
 
+#include <marionette/pose_codec.hpp>
+
 #include "sinks/mqtt_params.hpp"
-#include "sinks/pose_binary.hpp"
 #include "sinks/pose_json.hpp"
 
 namespace marionette::sinks {
@@ -77,7 +78,7 @@ mar_status mqtt_sink::process(const mar_message& message) {
     last_pose_ = now;
     payload_.clear();
     if (binary_)
-      encode_pose_binary(*message.as.pose, payload_);
+      mpos::encode(*message.as.pose, payload_);
     else
       encode_pose_json(*message.as.pose, payload_);
     publish(pose_topic_, retain_pose_);

@@ -1,4 +1,4 @@
-// The sinks plugin's entry (sink.vmc, sink.mqtt, sensor.mqtt), for static registration in tests
+// The sinks plugin's entry (sink.vmc, sink.mqtt, sensor.mqtt, sink.recorder), for static registration in tests
 // and for module.cpp, which exports it.
 #pragma once
 

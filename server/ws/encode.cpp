@@ -86,6 +86,23 @@ std::string topics_to_string(unsigned topics) {
   return out;
 }
 
+bool parse_pose_encoding(std::string_view text, pose_encoding& encoding, std::string& error) {
+  if (text == "json") {
+    encoding = pose_encoding::json;
+    return true;
+  }
+  if (text == "binary") {
+    encoding = pose_encoding::binary;
+    return true;
+  }
+  error = fmt::format("unknown encoding \"{}\" (known: json, binary)", text);
+  return false;
+}
+
+std::string_view to_string(pose_encoding encoding) {
+  return encoding == pose_encoding::binary ? "binary" : "json";
+}
+
 std::string encode_skeleton(const mar_skeleton* skeleton, std::string_view pipeline, unsigned topics) {
   nlohmann::json bones = nlohmann::json::array();
   if (skeleton) {

@@ -1,5 +1,6 @@
 // JSON encodings of the stream messages of DESIGN.md section 6 (the wire contract of /ws):
-// skeleton, pose (quaternions x,y,z,w), gesture, motion and imu. Encoders are called on the
+// skeleton, pose (quaternions x,y,z,w), gesture, motion and imu; poses may also travel binary
+// (marionette/pose_codec.hpp). Encoders are called on the
 // pipeline thread once per message; the text is then shared by every client.
 #pragma once
 
@@ -18,6 +19,13 @@ constexpr unsigned default_topics = topic_bit(topic::pose) | topic_bit(topic::ge
 // Parses "pose,gesture"; returns false (and sets error) for an unknown name.
 bool parse_topics(std::string_view text, unsigned& topics, std::string& error);
 std::string topics_to_string(unsigned topics);
+
+// How a client receives pose frames (?encoding=json|binary): JSON text messages, or binary
+// messages in the MPOS layout of marionette/pose_codec.hpp. Every other message stays JSON text.
+enum class pose_encoding { json, binary };
+// Parses "json" or "binary"; returns false (and sets error) for anything else.
+bool parse_pose_encoding(std::string_view text, pose_encoding& encoding, std::string& error);
+std::string_view to_string(pose_encoding encoding);
 
 std::string encode_skeleton(const mar_skeleton* skeleton, std::string_view pipeline, unsigned topics);
 

@@ -1,6 +1,7 @@
 #include "ws/hub.hpp"
 
 #include <spdlog/spdlog.h>
+#include <marionette/pose_codec.hpp>
 
 #include <algorithm>
 
@@ -49,6 +50,19 @@ void hub::broadcast(topic t, std::shared_ptr<const std::string> text, bool is_po
   for (const auto& s : targets) s->offer(text, is_pose);
 }
 
+void hub::broadcast_pose(std::shared_ptr<const std::string> json, std::shared_ptr<const std::string> binary) {
+  std::vector<std::shared_ptr<session>> targets;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& w : sessions_)
+      if (auto s = w.lock(); s && (s->topics() & topic_bit(topic::pose))) targets.push_back(std::move(s));
+  }
+  for (const auto& s : targets) {
+    const auto& text = s->encoding() == pose_encoding::binary ? binary : json;
+    if (text) s->offer(text, true);
+  }
+}
+
 void hub::on_message(const mar_message& m) {
   topic t;
   switch (m.type) {
@@ -80,22 +94,27 @@ void hub::on_message(const mar_message& m) {
     }
     for (const auto& s : everyone) s->offer(skeleton_message(s->topics()), false);
   }
-  // Encode only when somebody listens to the topic.
-  bool wanted = false;
+  // Encode only when somebody listens to the topic, and a pose once per encoding in use.
+  bool wanted = false, want_json = false, want_binary = false;
   {
     std::lock_guard lock(mutex_);
     for (const auto& w : sessions_)
       if (auto s = w.lock(); s && (s->topics() & topic_bit(t))) {
         wanted = true;
-        break;
+        (s->encoding() == pose_encoding::binary ? want_binary : want_json) = true;
       }
   }
   if (!wanted) return;
+  if (m.type == MAR_MSG_POSE) {
+    std::shared_ptr<const std::string> json, binary;
+    if (want_json) json = std::make_shared<const std::string>(poses_.encode(*m.as.pose));
+    if (want_binary) binary = std::make_shared<const std::string>(mpos::encode(*m.as.pose));
+    encoded_.fetch_add((want_json ? 1 : 0) + (want_binary ? 1 : 0), std::memory_order_relaxed);
+    broadcast_pose(std::move(json), std::move(binary));
+    return;
+  }
   std::string text;
   switch (m.type) {
-    case MAR_MSG_POSE:
-      text = poses_.encode(*m.as.pose);
-      break;
     case MAR_MSG_GESTURE:
       text = encode_gesture(*m.as.gesture);
       break;
@@ -109,7 +128,7 @@ void hub::on_message(const mar_message& m) {
       return;
   }
   encoded_.fetch_add(1, std::memory_order_relaxed);
-  broadcast(t, std::make_shared<const std::string>(std::move(text)), m.type == MAR_MSG_POSE);
+  broadcast(t, std::make_shared<const std::string>(std::move(text)), false);
 }
 
 void hub::sweep(double now) {

@@ -1,5 +1,6 @@
-// The broadcaster of one pipeline: encodes each stream message once on the pipeline thread and
-// hands the shared text to every subscribed WebSocket session. Sessions keep only the newest
+// The broadcaster of one pipeline: encodes each stream message once on the pipeline thread (a
+// pose once per encoding some client asked for: JSON text, MPOS binary) and hands the shared
+// bytes to every subscribed WebSocket session. Sessions keep only the newest
 // pose (a slow client never slows the others or grows memory); a client whose write stays
 // blocked longer than the stall timeout is closed by the sweeper.
 // Thread-safety: join/leave/stats from any thread; on_message from the pipeline thread.
@@ -59,6 +60,7 @@ class hub {
  private:
   std::shared_ptr<const std::string> skeleton_message(unsigned topics) const;
   void broadcast(topic t, std::shared_ptr<const std::string> text, bool is_pose);
+  void broadcast_pose(std::shared_ptr<const std::string> json, std::shared_ptr<const std::string> binary);
 
   std::string pipeline_;
   config::websocket_settings settings_;

@@ -27,6 +27,17 @@ session::session(boost::asio::ip::tcp::socket&& socket, hub& owner, unsigned top
 session::~session() = default;
 
 void session::run(http::request req) {
+  const std::string_view target = req.target();
+  if (const size_t q = target.find('?'); q != std::string_view::npos) {
+    http::request_context ctx;
+    ctx.query = std::string(target.substr(q + 1));
+    if (const auto e = ctx.query_param("encoding")) {
+      std::string error;
+      if (!parse_pose_encoding(*e, encoding_, error))
+        return refuse(
+            http::error_response(beast::http::status::bad_request, "invalid encoding", error, req.version()));
+    }
+  }
   const auto& s = hub_.settings();
   // The WebSocket layer keeps its own timers; the TCP stream's would cut a quiet client.
   beast::get_lowest_layer(ws_).expires_never();
@@ -45,6 +56,20 @@ void session::run(http::request req) {
   ws_.read_message_max(s.read_message_max);
   ws_.auto_fragment(false);
   ws_.async_accept(req, beast::bind_front_handler(&session::on_accept, shared_from_this()));
+}
+
+void session::refuse(http::response res) {
+  res.keep_alive(false);
+  res.set(beast::http::field::server, "marionette");
+  refusal_ = std::make_shared<http::response>(std::move(res));
+  beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(10));
+  beast::http::async_write(beast::get_lowest_layer(ws_), *refusal_,
+                           [self = shared_from_this()](beast::error_code, std::size_t) {
+                             beast::error_code ignored;
+                             beast::get_lowest_layer(self->ws_).socket().shutdown(
+                                 boost::asio::ip::tcp::socket::shutdown_send, ignored);
+                             self->refusal_.reset();
+                           });
 }
 
 void session::on_accept(beast::error_code ec) {
@@ -117,9 +142,11 @@ void session::do_write() {
     std::lock_guard lock(mutex_);
     if (!queue_.empty()) {
       writing_ = std::move(queue_.front());
+      writing_binary_ = false;
       queue_.pop_front();
     } else if (pending_pose_) {
       writing_ = std::move(pending_pose_);
+      writing_binary_ = encoding_ == pose_encoding::binary;
       pending_pose_.reset();
     } else {
       scheduled_ = false;
@@ -127,7 +154,7 @@ void session::do_write() {
     }
   }
   write_started_ = monotonic_now();
-  ws_.text(true);
+  ws_.binary(writing_binary_);
   ws_.async_write(boost::asio::buffer(*writing_),
                   beast::bind_front_handler(&session::on_write, shared_from_this()));
 }

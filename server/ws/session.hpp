@@ -1,7 +1,8 @@
 // One WebSocket client of /ws. All socket work runs on the session's strand with one write in
 // flight. What waits to be sent is bounded: the newest pose only (latest wins) plus a small
 // queue of other messages (gestures, skeleton, replies). Clients may send control messages:
-// {"type":"subscribe","topics":["pose","gesture"]} and {"type":"ping"}.
+// {"type":"subscribe","topics":["pose","gesture"]} and {"type":"ping"}. With ?encoding=binary
+// in the upgrade request's query, poses go out as binary messages (MPOS), the rest as text.
 // Thread-safety: offer() and close calls from any thread; the rest on the strand.
 #pragma once
 
@@ -16,6 +17,7 @@
 #include <string>
 
 #include "http/types.hpp"
+#include "ws/encode.hpp"
 
 namespace marionette::ws {
 
@@ -27,10 +29,13 @@ class session : public std::enable_shared_from_this<session> {
   session(boost::asio::ip::tcp::socket&& socket, hub& owner, unsigned topics, std::shared_ptr<void> token);
   ~session();
 
-  // Accepts the upgrade request, then joins the hub.
+  // Reads ?encoding= from the upgrade request (an unknown one is answered 400), accepts the
+  // upgrade, then joins the hub.
   void run(http::request req);
 
   unsigned topics() const { return topics_.load(); }
+  // Set once in run(), before the session joins the hub.
+  pose_encoding encoding() const { return encoding_; }
   // [any-thread] Queue a message; a pose replaces the pose still waiting.
   void offer(std::shared_ptr<const std::string> text, bool is_pose);
   // [any-thread] Seconds the current write has been blocked, 0 when none is in flight.
@@ -48,17 +53,21 @@ class session : public std::enable_shared_from_this<session> {
   void do_write();
   void on_write(boost::beast::error_code ec, std::size_t bytes);
   void finish(const char* why);
+  void refuse(http::response res);
 
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   hub& hub_;
   std::atomic<unsigned> topics_;
   std::shared_ptr<void> token_;
+  pose_encoding encoding_ = pose_encoding::json;
   boost::beast::flat_buffer read_buffer_;
+  std::shared_ptr<http::response> refusal_;  // kept alive while a refused upgrade is answered
 
   std::mutex mutex_;  // guards the fields below (offered from the pipeline thread)
   std::shared_ptr<const std::string> pending_pose_;
   std::deque<std::shared_ptr<const std::string>> queue_;
   std::shared_ptr<const std::string> writing_;  // keeps the text alive during the write
+  bool writing_binary_ = false;                 // the message in flight is a binary pose
   bool scheduled_ = false;                      // a do_write is posted or a write is in flight
   bool closing_ = false;
   std::atomic<double> write_started_{0};

@@ -106,3 +106,15 @@ TEST(Topics, ParseKnownNamesAndRefuseOthers) {
   EXPECT_FALSE(parse_topics("", t, error));
   EXPECT_EQ(error, "no topic given");
 }
+
+TEST(Encode, PoseEncodingIsJsonOrBinary) {
+  pose_encoding e = pose_encoding::json;
+  std::string error;
+  EXPECT_TRUE(parse_pose_encoding("binary", e, error));
+  EXPECT_EQ(e, pose_encoding::binary);
+  EXPECT_TRUE(parse_pose_encoding("json", e, error));
+  EXPECT_EQ(e, pose_encoding::json);
+  EXPECT_FALSE(parse_pose_encoding("msgpack", e, error));
+  EXPECT_EQ(error, "unknown encoding \"msgpack\" (known: json, binary)");
+  EXPECT_EQ(to_string(pose_encoding::binary), "binary");
+}

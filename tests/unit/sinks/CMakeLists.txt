@@ -4,4 +4,6 @@ marionette_add_test(marionette_sinks_tests
     osc_test.cpp
     vmc_test.cpp
     mqtt_test.cpp
+    pose_codec_test.cpp
+    recorder_test.cpp
   LIBS marionette::sinks_core)

@@ -3,10 +3,10 @@
 #include "sinks/mqtt_client.hpp"
 #include "sinks/mqtt_sink.hpp"
 #include "sinks/mqtt_source.hpp"
-#include "sinks/pose_binary.hpp"
 #include "sinks_test_support.hpp"
 
 #include <gtest/gtest.h>
+#include <marionette/pose_codec.hpp>
 
 #include <atomic>
 #include <mutex>
@@ -138,8 +138,8 @@ TEST(MqttSink, BinaryPayloadRetainedForLateSubscribers) {
   subscriber late(b, "marionette/alice/pose");
   ASSERT_TRUE(eventually([&] { return late.count() == 1; }));
   const std::string payload = late.messages()[0].second;
-  EXPECT_EQ(payload.size(), pose_binary_header + 16 * 6);
-  const auto decoded = decode_pose_binary(payload);
+  EXPECT_EQ(payload.size(), mpos::frame_size(6));
+  const auto decoded = mpos::decode(payload);
   ASSERT_TRUE(decoded.has_value());
   EXPECT_EQ(decoded->seq, 42u);
   EXPECT_EQ(decoded->t, 3.5);

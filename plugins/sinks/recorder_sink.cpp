@@ -1,0 +1,161 @@
+#include "sinks/recorder_sink.hpp"
+
+#include <marionette/atomic_file.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
+
+namespace marionette::sinks {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+recorder_sink::recorder_sink(sdk::host_ref host, const json& params)
+    : stage(host),
+      record_at_start_(params.value("record", std::string())),
+      max_frames_(params.value("max_frames", size_t{360000})) {
+  const std::string dir = params.value("dir", std::string());
+  dir_ = dir.empty() ? fs::path(host.data_dir()) : fs::path(dir);
+  if (dir_.empty()) throw sdk::bad_params("dir: no folder given and the host offers no data folder");
+  if (!record_at_start_.empty() && !valid_name(record_at_start_))
+    throw sdk::bad_params("record: a name is 1 to 64 letters, digits, '_' or '-'");
+  bvh_.fps = params.value("bvh_fps", 60.0);
+  if (params.contains("bone_names"))
+    for (const auto& [from, to] : params["bone_names"].items()) bvh_.bone_names[from] = to.get<std::string>();
+
+  auto& r = rest();
+  r.add("GET", "/api/recordings/poses", false,
+        [this](const sdk::http_request&) { return sdk::http_response::json(list()); });
+  r.add(
+      "POST", "/api/recordings/poses", true,
+      [this](const sdk::http_request& req) {
+        const json body = req.json();
+        if (!body.is_object() || !body.contains("name") || !body["name"].is_string())
+          throw sdk::http_error(422, "invalid recording", "expected {\"name\": \"...\"}");
+        const std::string name = body["name"].get<std::string>();
+        if (!valid_name(name))
+          throw sdk::http_error(422, "invalid recording name", "1 to 64 letters, digits, '_' or '-'");
+        if (name_) throw sdk::http_error(409, "already recording", *name_);
+        begin(name);
+        return sdk::http_response::json({{"recording", name}}, 201);
+      },
+      "application/json");
+  r.add("POST", "/api/recordings/poses/stop", true, [this](const sdk::http_request&) {
+    if (!name_) throw sdk::http_error(409, "not recording");
+    return sdk::http_response::json(finish());
+  });
+  r.add("GET", "/api/recordings/poses/{file}", false,
+        [this](const sdk::http_request& req) { return serve_file(req.param("file")); });
+}
+
+bool recorder_sink::valid_name(std::string_view name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  return true;
+}
+
+void recorder_sink::start() {
+  fs::create_directories(dir_);
+  if (!record_at_start_.empty()) begin(record_at_start_);
+}
+
+void recorder_sink::begin(const std::string& name) {
+  name_ = name;
+  current_ = {};
+  skeleton_ = nullptr;
+  dropped_ = 0;
+  host().gauge("recording", 1.0);
+}
+
+mar_status recorder_sink::process(const mar_message& message) {
+  if (!name_ || message.type != MAR_MSG_POSE) return MAR_OK;
+  const mar_pose_frame& f = *message.as.pose;
+  if (!skeleton_) {
+    // The frame's own skeleton, else the synthesizer's (marionette.skeleton/1); looked up here
+    // because peer_extension is a pipeline-thread call.
+    mar_stage* peer = nullptr;
+    const auto* ext = host().peer<mar_skeleton_extension>(MARIONETTE_EXT_SKELETON, &peer);
+    skeleton_ = f.skeleton ? f.skeleton : (ext ? ext->skeleton(peer) : nullptr);
+    if (!skeleton_) return MAR_OK;  // nothing to name the rotations with yet
+    current_.set_skeleton(*skeleton_);
+  } else if (f.skeleton && f.skeleton != skeleton_) {
+    host().count("dropped", "other_skeleton");
+    return MAR_OK;
+  }
+  if (current_.frames.size() >= max_frames_) {
+    ++dropped_;
+    host().count("dropped", "max_frames");
+    return MAR_OK;
+  }
+  current_.add(f);
+  host().count("recorded");
+  return MAR_OK;
+}
+
+json recorder_sink::finish() {
+  const std::string name = *name_;
+  const fs::path file = file_of(name);
+  sdk::write_file_atomically(file, to_ndjson(current_));
+  json summary = {
+      {"name", name},
+      {"frames", current_.frames.size()},
+      {"dropped", dropped_},
+      {"bones", current_.bones.size()},
+      {"duration_s", current_.frames.empty() ? 0.0 : current_.frames.back().t - current_.frames.front().t},
+      {"files", {name + ".ndjson", name + ".bvh"}}};
+  name_.reset();
+  current_ = {};
+  skeleton_ = nullptr;
+  host().gauge("recording", 0.0);
+  host().info("saved pose recording " + file.string());
+  return summary;
+}
+
+void recorder_sink::stop() {
+  if (!name_) return;
+  try {
+    finish();
+  } catch (const std::exception& e) {
+    host().error(std::string("could not save the pose recording: ") + e.what());
+  }
+}
+
+json recorder_sink::list() const {
+  json saved = json::array();
+  std::error_code ec;
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir_, ec))
+    if (entry.path().extension() == ".ndjson" && valid_name(entry.path().stem().string()))
+      names.push_back(entry.path().stem().string());
+  std::sort(names.begin(), names.end());
+  for (const auto& n : names)
+    saved.push_back(
+        {{"name", n}, {"bytes", fs::file_size(file_of(n), ec)}, {"files", {n + ".ndjson", n + ".bvh"}}});
+  json recording = nullptr;
+  if (name_) recording = {{"name", *name_}, {"frames", current_.frames.size()}};
+  return {{"recordings", std::move(saved)}, {"recording", std::move(recording)}};
+}
+
+sdk::http_response recorder_sink::serve_file(std::string_view file) const {
+  const size_t dot = file.rfind('.');
+  const std::string name(file.substr(0, dot));
+  const std::string_view ext = dot == std::string_view::npos ? std::string_view() : file.substr(dot);
+  if ((ext != ".ndjson" && ext != ".bvh") || !valid_name(name))
+    throw sdk::http_error(404, "no such recording",
+                          std::string(file) + " (ask for <name>.ndjson or <name>.bvh)");
+  std::ifstream in(file_of(name), std::ios::binary);
+  if (!in) throw sdk::http_error(404, "no such recording", name);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (ext == ".ndjson") return {200, "application/x-ndjson", text.str()};
+  try {
+    return {200, "text/plain; charset=utf-8", to_bvh_text(parse_ndjson(text.str()), bvh_)};
+  } catch (const std::exception& e) {
+    throw sdk::http_error(422, "cannot export the recording as BVH", e.what());
+  }
+}
+
+}  // namespace marionette::sinks

@@ -32,7 +32,24 @@ bool route_exists(const http::route_table& routes, const std::string& method, co
 
 }  // namespace
 
+void add_route_listing(http::route_table& routes) {
+  if (route_exists(routes, "GET", "/api/routes")) return;
+  // The table's routes stay where they are when the table moves into the server.
+  const auto* all = &routes.routes();
+  routes.add("GET", "/api/routes", false, "", [all](const http::request_context&, http::responder respond) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& r : *all)
+      list.push_back(
+          {{"method", r.method},
+           {"pattern", r.pattern},
+           {"mutating", r.mutating},
+           {"consumes", r.consumes.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.consumes)}});
+    respond(http::json_response(beast_http::status::ok, {{"routes", std::move(list)}}));
+  });
+}
+
 void add_stage_routes(pipeline::pipeline& p, http::route_table& routes) {
+  add_route_listing(routes);
   for (const auto& owned : p.stages()) {
     pipeline::stage_slot* slot = owned.get();
     if (!slot->stage || !slot->stage->get_extension) continue;

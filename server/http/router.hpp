@@ -1,9 +1,12 @@
 // The route table of the REST API: patterns such as "/api/templates/{name}" mapped per method to
 // handlers. Matching tells apart "no such path" (404) from "path exists, method does not" (405
 // with the Allow list). Routes are added at start-up; matching is read-only and thread-safe.
+// The routes live on the heap and move with the table, so a handler may keep a pointer to
+// routes() (GET /api/routes lists the table it is served from).
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -38,14 +41,14 @@ class router {
   void add(std::string method, std::string pattern, bool mutating, std::string consumes, Handler handler) {
     route r{std::move(method), std::move(pattern), mutating, std::move(consumes), std::move(handler), {}};
     r.segments = split(r.pattern);
-    routes_.push_back(std::move(r));
+    routes_->push_back(std::move(r));
   }
 
   // `path` is the raw path (no query); segments are percent-decoded before capture.
   match find(std::string_view method, std::string_view path) const {
     match m;
     const std::vector<std::string> parts = split(path);
-    for (const route& r : routes_) {
+    for (const route& r : *routes_) {
       route_params params;
       if (!matches(r, parts, params)) continue;
       if (r.method == method || (method == "HEAD" && r.method == "GET")) {
@@ -58,7 +61,7 @@ class router {
     return m;
   }
 
-  const std::vector<route>& routes() const { return routes_; }
+  const std::vector<route>& routes() const { return *routes_; }
 
  private:
   static std::vector<std::string> split(std::string_view path) {
@@ -92,7 +95,7 @@ class router {
     return true;
   }
 
-  std::vector<route> routes_;
+  std::unique_ptr<std::vector<route>> routes_ = std::make_unique<std::vector<route>>();
 };
 
 }  // namespace marionette::http

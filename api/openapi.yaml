@@ -1,0 +1,593 @@
+openapi: 3.0.3
+info:
+  title: Marionette
+  version: "1.0"
+  description: |
+    The network API of the Marionette daemon (`marionette serve`): the daemon's own resources,
+    the resources its stages serve (recognizer templates and recordings, synthesizer clips and
+    mappings, pose recordings of sink.recorder) and the WebSocket stream `/ws`. Bodies are JSON
+    unless said otherwise. Errors are `{"error": "...", "detail": ...}`. When `server.api_token`
+    is set, every mutating request needs `Authorization: Bearer <token>`. A stage's resources
+    exist only while a stage that serves them is in the pipeline; `GET /api/routes` lists what
+    a running daemon serves. docs/api.md is the prose version of this file.
+servers:
+  - url: http://127.0.0.1:8080
+security:
+  - {}
+  - bearer: []
+tags:
+  - name: daemon
+  - name: recognizer
+    description: served by recognizer.dtw
+  - name: synthesizer
+    description: served by synthesizer.ica
+  - name: recorder
+    description: served by sink.recorder
+paths:
+  /api/health:
+    get:
+      tags: [daemon]
+      summary: Liveness and the state of each pipeline
+      responses:
+        "200":
+          description: ok, or degraded when a pipeline is not running
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [status, version, uptime_s, pipelines]
+                properties:
+                  status: {type: string, enum: [ok, degraded]}
+                  version: {type: string}
+                  uptime_s: {type: number}
+                  pipelines:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        name: {type: string}
+                        running: {type: boolean}
+              example: {"status": "ok", "version": "0.1.0", "uptime_s": 12.5, "pipelines": [{"name": "default", "running": true}]}
+  /api/plugins:
+    get:
+      tags: [daemon]
+      summary: Modules, stage types and configured stages, with the reason of every refusal
+      responses:
+        "200":
+          description: the registry
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  host_abi: {type: object}
+                  modules:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        origin: {type: string}
+                        status: {type: string, enum: [ok, not_found, load_failed, missing_entry, incompatible_abi, init_failed, no_factory]}
+                        reason: {type: string, nullable: true}
+                        name: {type: string}
+                        version: {type: string}
+                        stages: {type: array, items: {type: string}}
+                  stages:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        id: {type: string}
+                        kind: {type: string, enum: [sensor, fusion, recognizer, synthesizer, sink]}
+                        version: {type: string}
+                        description: {type: string}
+                        params_schema: {type: object}
+                  configured:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        pipeline: {type: string}
+                        id: {type: string}
+                        stage: {type: string}
+                        status: {type: string, enum: [ok, not_found, bad_params, create_failed, start_failed, stopped]}
+                        reason: {type: string, nullable: true}
+  /api/pipeline:
+    get:
+      tags: [daemon]
+      summary: One pipeline's stages with their effective params, counters, rates and gauges
+      parameters:
+        - {name: name, in: query, required: false, schema: {type: string}, description: "pipeline name (default the first)"}
+      responses:
+        "200":
+          description: the pipeline
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  name: {type: string}
+                  running: {type: boolean}
+                  stages:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        id: {type: string}
+                        stage: {type: string}
+                        status: {type: string}
+                        params: {type: object}
+                        counters:
+                          type: object
+                          properties:
+                            received: {type: integer}
+                            emitted: {type: integer}
+                            dropped: {type: integer}
+                            errors: {type: integer}
+                        rates: {type: object}
+                        details: {type: object, description: "named counters per reason, e.g. dropped.malformed"}
+                        gauges: {type: object}
+                        last_error: {type: string, nullable: true}
+                  queue: {type: object}
+                  clients: {type: object, description: "WebSocket clients and frames sent"}
+                  pipelines: {type: array, items: {type: string}}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/skeleton:
+    get:
+      tags: [daemon, synthesizer]
+      summary: The avatar skeleton (the synthesizer serves it when present, with its joint groups)
+      parameters:
+        - {name: pipeline, in: query, required: false, schema: {type: string}}
+      responses:
+        "200":
+          description: bones in skeleton order (the order of binary pose frames)
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Skeleton"}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/routes:
+    get:
+      tags: [daemon]
+      summary: Every REST route the daemon serves (its own and its stages')
+      responses:
+        "200":
+          description: the route table
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  routes:
+                    type: array
+                    items:
+                      type: object
+                      required: [method, pattern, mutating]
+                      properties:
+                        method: {type: string}
+                        pattern: {type: string, description: "path with {name} segments"}
+                        mutating: {type: boolean, description: "needs the API token when one is set"}
+                        consumes: {type: string, nullable: true, description: "required body media type"}
+              example: {"routes": [{"method": "GET", "pattern": "/api/health", "mutating": false, "consumes": null}]}
+  /metrics:
+    get:
+      tags: [daemon]
+      summary: Prometheus text format
+      responses:
+        "200":
+          description: per-stage counters, WebSocket clients, frames sent and dropped, HTTP counters
+          content:
+            text/plain:
+              schema: {type: string}
+  /ws:
+    get:
+      tags: [daemon]
+      summary: The stream (WebSocket upgrade)
+      description: |
+        After the upgrade the server sends a `skeleton` text message, then `pose` frames (one per
+        sensor sample and on the idle timer) and `gesture` events, plus `motion` and `imu` when
+        subscribed. With `encoding=binary`, pose frames are binary messages in the MPOS layout
+        (see components.schemas.BinaryPose); every other message stays JSON text. Clients may send
+        `{"type": "subscribe", "topics": [...]}` (reply `subscribed`) and `{"type": "ping", "t": T}`
+        (reply `pong`); anything else is answered with an `error` message. A slow client keeps
+        only the newest pose waiting.
+      parameters:
+        - {name: topics, in: query, required: false, schema: {type: string, default: "pose,gesture"}, description: "comma list of pose, gesture, motion, imu"}
+        - {name: pipeline, in: query, required: false, schema: {type: string}}
+        - {name: encoding, in: query, required: false, schema: {type: string, enum: [json, binary], default: json}, description: "how pose frames travel"}
+      responses:
+        "101":
+          description: switched to WebSocket; the messages are described by Skeleton, PoseMessage, GestureMessage and BinaryPose
+        "400": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/templates:
+    get:
+      tags: [recognizer]
+      summary: Gesture classes, or with export=1 the whole template set
+      parameters:
+        - {name: export, in: query, required: false, schema: {type: string, enum: ["1"]}}
+      responses:
+        "200":
+          description: the classes
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  templates: {type: array, items: {$ref: "#/components/schemas/TemplateSummary"}}
+                  dims: {type: integer}
+    post:
+      tags: [recognizer]
+      summary: Add a class from examples, or import an export ({"classes", "replace"})
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              properties:
+                name: {type: string}
+                examples: {type: array, items: {$ref: "#/components/schemas/Example"}}
+                threshold: {type: number}
+                classes: {type: array, items: {type: object}}
+                replace: {type: boolean}
+      responses:
+        "201": {description: "the class summary, or {imported, classes} for an import"}
+        "409": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+  /api/templates/{name}:
+    parameters:
+      - {name: name, in: path, required: true, schema: {type: string}}
+    get:
+      tags: [recognizer]
+      summary: One class with its examples' data
+      responses:
+        "200": {description: "the class"}
+        "404": {$ref: "#/components/responses/Error"}
+    put:
+      tags: [recognizer]
+      summary: Replace a class's examples or threshold (null learns it again)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              properties:
+                examples: {type: array, items: {$ref: "#/components/schemas/Example"}}
+                threshold: {type: number, nullable: true}
+      responses:
+        "200": {description: "the class summary"}
+        "404": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+    delete:
+      tags: [recognizer]
+      summary: Remove a class
+      responses:
+        "200": {description: "{\"deleted\": name}"}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/templates/{name}/examples:
+    parameters:
+      - {name: name, in: path, required: true, schema: {type: string}}
+    post:
+      tags: [recognizer]
+      summary: Add one example to a class (only that class is retrained)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/Example"}
+      responses:
+        "201": {description: "the class summary"}
+        "404": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+  /api/recordings:
+    post:
+      tags: [recognizer]
+      summary: Capture the next gesture (mode next) or every sample until stop (mode manual) as an example
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              required: [template]
+              properties:
+                template: {type: string}
+                mode: {type: string, enum: [next, manual], default: next}
+      responses:
+        "202": {description: "{\"recording\": {template, mode}}"}
+        "409": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+  /api/recordings/stop:
+    post:
+      tags: [recognizer]
+      summary: Stop the example capture
+      responses:
+        "200": {description: "{\"stopped\", \"example\": null} (mode next)"}
+        "201": {description: "{\"stopped\", \"example\": id} (mode manual)"}
+        "409": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+  /api/clips:
+    get:
+      tags: [synthesizer]
+      summary: The motion database
+      responses:
+        "200":
+          description: "{\"clips\": [clip]}"
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  clips: {type: array, items: {$ref: "#/components/schemas/Clip"}}
+    post:
+      tags: [synthesizer]
+      summary: Upload a BVH clip (retargeted onto the avatar once)
+      parameters:
+        - {name: name, in: query, required: true, schema: {type: string, pattern: "^[A-Za-z0-9_-]{1,64}$"}}
+        - {name: replace, in: query, required: false, schema: {type: string, enum: ["true"]}}
+      requestBody:
+        required: true
+        content:
+          text/plain:
+            schema: {type: string, description: "BVH text"}
+      responses:
+        "200": {description: "the replaced clip"}
+        "201": {description: "the new clip"}
+        "400": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+  /api/clips/{name}:
+    parameters:
+      - {name: name, in: path, required: true, schema: {type: string}}
+    get:
+      tags: [synthesizer]
+      summary: One clip; with format=bvh the retargeted clip as BVH
+      parameters:
+        - {name: format, in: query, required: false, schema: {type: string, enum: [bvh]}}
+      responses:
+        "200":
+          description: the clip
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Clip"}
+            text/plain:
+              schema: {type: string}
+        "404": {$ref: "#/components/responses/Error"}
+    delete:
+      tags: [synthesizer]
+      summary: Remove an uploaded clip
+      responses:
+        "204": {description: "removed"}
+        "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/Error"}
+  /api/mappings:
+    get:
+      tags: [synthesizer]
+      summary: Gesture-to-motion mappings
+      responses:
+        "200": {description: "{\"mappings\": [mapping]}"}
+    post:
+      tags: [synthesizer]
+      summary: Add a mapping (id m1, m2, ... when not given)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/Mapping"}
+      responses:
+        "201": {description: "the stored mapping"}
+        "400": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+  /api/mappings/{id}:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}}
+    get:
+      tags: [synthesizer]
+      summary: One mapping
+      responses:
+        "200": {description: "the mapping"}
+        "404": {$ref: "#/components/responses/Error"}
+    put:
+      tags: [synthesizer]
+      summary: Replace a mapping (an id in the body must match the path)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/Mapping"}
+      responses:
+        "200": {description: "the stored mapping"}
+        "400": {$ref: "#/components/responses/Error"}
+        "404": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+    delete:
+      tags: [synthesizer]
+      summary: Remove a mapping
+      responses:
+        "204": {description: "removed"}
+        "404": {$ref: "#/components/responses/Error"}
+  /api/recordings/poses:
+    get:
+      tags: [recorder]
+      summary: Saved pose recordings and the one in progress
+      responses:
+        "200":
+          description: the recordings
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  recordings:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        name: {type: string}
+                        bytes: {type: integer}
+                        files: {type: array, items: {type: string}}
+                  recording:
+                    type: object
+                    nullable: true
+                    properties:
+                      name: {type: string}
+                      frames: {type: integer}
+              example: {"recordings": [{"name": "take-1", "bytes": 81234, "files": ["take-1.ndjson", "take-1.bvh"]}], "recording": null}
+    post:
+      tags: [recorder]
+      summary: Start recording the pipeline's poses
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              required: [name]
+              properties:
+                name: {type: string, pattern: "^[A-Za-z0-9_-]{1,64}$"}
+            example: {"name": "take-1"}
+      responses:
+        "201": {description: "{\"recording\": name}"}
+        "409": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+  /api/recordings/poses/stop:
+    post:
+      tags: [recorder]
+      summary: Stop and save the recording (written atomically as <name>.ndjson)
+      responses:
+        "200":
+          description: the saved recording
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  name: {type: string}
+                  frames: {type: integer}
+                  dropped: {type: integer}
+                  bones: {type: integer}
+                  duration_s: {type: number}
+                  files: {type: array, items: {type: string}}
+        "409": {$ref: "#/components/responses/Error"}
+  /api/recordings/poses/{file}:
+    parameters:
+      - {name: file, in: path, required: true, schema: {type: string}, description: "<name>.ndjson (raw) or <name>.bvh (export)"}
+    get:
+      tags: [recorder]
+      summary: A recording, raw or as BVH
+      responses:
+        "200":
+          description: the skeleton message then one pose message per line (NDJSON), or a BVH file
+          content:
+            application/x-ndjson:
+              schema: {type: string}
+            text/plain:
+              schema: {type: string, description: "BVH"}
+        "404": {$ref: "#/components/responses/Error"}
+        "422": {$ref: "#/components/responses/Error"}
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: server.api_token; required on mutating requests when configured
+  responses:
+    Error:
+      description: an error
+      content:
+        application/json:
+          schema: {$ref: "#/components/schemas/Error"}
+  schemas:
+    Error:
+      type: object
+      required: [error]
+      properties:
+        error: {type: string}
+        detail: {nullable: true}
+      example: {"error": "no such recording", "detail": "take-9"}
+    Skeleton:
+      type: object
+      properties:
+        type: {type: string, enum: [skeleton]}
+        pipeline: {type: string}
+        bones:
+          type: array
+          items:
+            type: object
+            properties:
+              name: {type: string, description: "VRM humanoid bone name"}
+              parent: {description: "index of the parent (-1 for the root); the synthesizer's /api/skeleton gives its name"}
+              rest: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        topics: {type: array, items: {type: string}}
+        quaternion_order: {type: string, enum: [xyzw]}
+        frame: {type: string}
+    PoseMessage:
+      type: object
+      properties:
+        type: {type: string, enum: [pose]}
+        seq: {type: integer}
+        t: {type: number, description: "sensor time of the sample that caused the frame, s"}
+        root: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        q:
+          type: object
+          additionalProperties: {type: array, items: {type: number}, minItems: 4, maxItems: 4}
+          description: local rotation per bone relative to the T-pose, x y z w
+      example: {"type": "pose", "seq": 812, "t": 8.12, "root": [0, 0.95, 0], "q": {"hips": [0, 0, 0, 1]}}
+    GestureMessage:
+      type: object
+      properties:
+        type: {type: string, enum: [gesture]}
+        event: {type: string, enum: [start, end, partial, recognized, rejected]}
+        t: {type: number}
+        name: {type: string, nullable: true}
+        distance: {type: number, nullable: true}
+        threshold: {type: number, nullable: true}
+        start_t: {type: number, nullable: true}
+        end_t: {type: number, nullable: true}
+        progress: {type: number}
+        features: {type: object}
+        sub_segments: {type: integer}
+        candidates: {type: array, items: {type: object}}
+    BinaryPose:
+      type: string
+      format: binary
+      description: |
+        MPOS, little-endian, 36 + 16 n bytes for n bones: 0 "MPOS"; 4 u16 version 1; 6 u16 n;
+        8 u64 seq; 16 f64 t (s); 24 3 x f32 root (m); 36 n x (4 x f32 x y z w) in skeleton order.
+    TemplateSummary:
+      type: object
+      properties:
+        name: {type: string}
+        threshold: {type: number, nullable: true}
+        threshold_rule: {type: string}
+        templates: {type: array, items: {type: string}}
+        example_count: {type: integer}
+        examples: {type: array, items: {type: string}}
+        training_distances: {type: array, items: {type: number}}
+    Example:
+      type: object
+      description: raw samples (cut and featurised like the live stream) or features already made
+      properties:
+        samples: {type: array, items: {type: object}}
+        features: {type: array, items: {type: array, items: {type: number}}}
+        t: {type: array, items: {type: number}}
+        id: {type: string}
+    Clip:
+      type: object
+      properties:
+        name: {type: string}
+        origin: {type: string, enum: [folder, uploaded]}
+        profile: {type: string}
+        source_joints: {type: integer}
+        frames: {type: integer}
+        frame_time: {type: number}
+        duration: {type: number}
+    Mapping:
+      type: object
+      description: a gesture-to-motion mapping (docs/synthesizer.md lists the fields and defaults)
+      properties:
+        id: {type: string}
+        gesture: {type: string}
+        clip: {type: string}

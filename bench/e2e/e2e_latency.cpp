@@ -210,7 +210,8 @@ void load_demo_state(uint16_t port, const fs::path& demo) {
   const http_reply t = http_call(port, "POST", "/api/templates", read_text(demo / "templates.json"));
   if (t.status / 100 != 2)
     throw std::runtime_error(fmt::format("importing templates: {} {}", t.status, t.body));
-  for (const json& m : json::parse(read_text(demo / "mappings.json"))["mappings"]) {
+  const json mappings = json::parse(read_text(demo / "mappings.json"));
+  for (const json& m : mappings["mappings"]) {
     const http_reply r = http_call(port, "POST", "/api/mappings", m.dump());
     if (r.status / 100 != 2)
       throw std::runtime_error(fmt::format("posting a mapping: {} {}", r.status, r.body));
@@ -223,8 +224,9 @@ class state_editor {
  public:
   state_editor(uint16_t port, const fs::path& demo) : port_(port) {
     mapping_ = json::parse(read_text(demo / "mappings.json"))["mappings"][0];
-    for (const json& c : json::parse(read_text(demo / "templates.json"))["classes"])
-      names_.push_back(c["name"]);
+    const json templates = json::parse(read_text(demo / "templates.json"));
+    for (const json& c : templates["classes"]) names_.push_back(c["name"]);
+    if (names_.empty()) throw std::runtime_error("no template classes in the demo data");
     thread_ = std::thread([this] { run(); });
   }
   ~state_editor() {

@@ -1,6 +1,7 @@
 # Integration tests: the real daemon binary, started per test on a free port, over real sockets.
 marionette_add_test(marionette_daemon_tests
-  SOURCES daemon_test.cpp support/daemon_process.cpp
+  SOURCES daemon_test.cpp sensor_chain_test.cpp
+    fault_test.cpp support/daemon_process.cpp support/chain_support.cpp
   LIBS Boost::headers nlohmann_json::nlohmann_json Threads::Threads
   LABELS integration)
 target_include_directories(marionette_daemon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -9,3 +10,11 @@ target_precompile_headers(marionette_daemon_tests PRIVATE
   <boost/asio.hpp> <boost/beast/core.hpp> <boost/beast/http.hpp> <boost/beast/websocket.hpp>
   <nlohmann/json.hpp> <gtest/gtest.h>)
 add_dependencies(marionette_daemon_tests marionette marionette_test_plugins)
+# The stage-chain tests load the real stage modules from build/plugins.
+get_property(marionette_plugin_modules GLOBAL PROPERTY MARIONETTE_PLUGINS)
+add_dependencies(marionette_daemon_tests ${marionette_plugin_modules})
+# Outputs: binary poses on /ws, pose recordings and BVH export, the OpenAPI document against the
+# routes the daemon registers; they load the real stage modules, sink.recorder among them.
+target_sources(marionette_daemon_tests PRIVATE outputs_test.cpp)
+add_dependencies(marionette_daemon_tests marionette_sensor marionette_fusion marionette_recognizer
+  marionette_synthesizer marionette_sinks)

@@ -235,10 +235,24 @@ ws_client::ws_client(uint16_t port, const std::string& target, int receive_buffe
 }
 
 std::optional<std::string> ws_client::read(std::chrono::milliseconds timeout) {
-  set_timeout(ws_.next_layer().native_handle(), timeout);
-  beast::error_code ec;
+  // An asynchronous read run for at most `timeout`: a blocking read would ignore SO_RCVTIMEO,
+  // because Asio waits again when the socket reports it would block.
   buffer_.consume(buffer_.size());
-  ws_.read(buffer_, ec);
+  beast::error_code ec = asio::error::would_block;
+  bool done = false;
+  ws_.async_read(buffer_, [&](beast::error_code e, std::size_t) {
+    ec = e;
+    done = true;
+  });
+  ioc_.restart();
+  ioc_.run_for(timeout);
+  if (!done) {
+    beast::error_code ignored;
+    ws_.next_layer().cancel(ignored);
+    ioc_.restart();
+    ioc_.run();
+    return std::nullopt;
+  }
   if (ec) {
     // The reason is set once a close frame arrived, even if answering it then failed because
     // the server had already gone.

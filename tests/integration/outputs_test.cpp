@@ -1,0 +1,421 @@
+// Outputs of the real daemon with the real stage modules: binary poses on /ws equal to the JSON
+// ones, pose recordings over REST with their BVH export accepted by the synthesizer's own BVH
+// loader, a sensor recording replayed twice recording the same poses, and every registered
+// route documented in api/openapi.yaml.
+#include <signal.h>
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "support/daemon_process.hpp"
+
+#include <gtest/gtest.h>
+
+namespace outputs_it {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace fs = std::filesystem;
+using marionette::testing::daemon_process;
+using marionette::testing::http_get;
+using marionette::testing::http_request;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+const std::string source_dir = MARIONETTE_SOURCE_DIR;
+
+// The demo's chain on the real modules: the bundled digits recording replayed, fusion,
+// recognizer with the demo's templates, synthesizer with the bundled clips; plus `extra` stages.
+json demo_pipeline(const json& replay_params, const json& extra = json::array()) {
+  json stages = {
+      {{"id", "sensor"}, {"stage", "sensor.replay"}, {"params", replay_params}},
+      {{"id", "fusion"}, {"stage", "fusion.complementary"}, {"params", json::object()}},
+      {{"id", "recognizer"}, {"stage", "recognizer.dtw"}, {"params", json::object()}},
+      // No idle frames from the host clock: every pose comes from a sensor sample.
+      {{"id", "synthesizer"},
+       {"stage", "synthesizer.ica"},
+       {"params", {{"clips_dir", source_dir + "/data/clips"}, {"idle_after", 10}, {"tick_interval", 1}}}}};
+  for (const auto& s : extra) stages.push_back(s);
+  return stages;
+}
+
+json real_config(const json& pipelines_or_stages, bool several = false) {
+  json cfg = {{"server", {{"bind", "127.0.0.1"}, {"port", 0}}},
+              {"plugin_dirs", {std::string(MARIONETTE_BINARY_DIR) + "/plugins"}}};
+  cfg[several ? "pipelines" : "pipeline"] = pipelines_or_stages;
+  return cfg;
+}
+
+json replay_realtime() {
+  return {{"file", source_dir + "/data/demo/digits-replay.csv"}, {"loop", true}, {"rate", "realtime"}};
+}
+
+// A WebSocket client that tells text from binary messages.
+class ws_reader {
+ public:
+  ws_reader(uint16_t port, const std::string& target) : ws_(ioc_) {
+    ws_.next_layer().connect({asio::ip::make_address("127.0.0.1"), port});
+    ws_.handshake("127.0.0.1:" + std::to_string(port), target);
+  }
+  struct message {
+    bool binary = false;
+    std::string bytes;
+  };
+  std::optional<message> read(std::chrono::milliseconds timeout) {
+    timeval tv{};
+    tv.tv_sec = static_cast<time_t>(timeout.count() / 1000);
+    tv.tv_usec = static_cast<suseconds_t>((timeout.count() % 1000) * 1000);
+    ::setsockopt(ws_.next_layer().native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    beast::flat_buffer buffer;
+    beast::error_code ec;
+    ws_.read(buffer, ec);
+    if (ec) return std::nullopt;
+    return message{ws_.got_binary(), beast::buffers_to_string(buffer.data())};
+  }
+
+ private:
+  asio::io_context ioc_;
+  beast::websocket::stream<asio::ip::tcp::socket> ws_;
+};
+
+// The MPOS layout read here by hand from docs/outputs.md, independently of the daemon's codec.
+struct mpos_frame {
+  uint64_t seq = 0;
+  double t = 0;
+  float root[3]{};
+  std::vector<std::array<float, 4>> q;
+};
+
+template <class T>
+T read_le(const std::string& b, size_t at) {
+  T v;
+  std::memcpy(&v, b.data() + at, sizeof v);  // the test machines are little-endian
+  return v;
+}
+
+std::optional<mpos_frame> read_mpos(const std::string& b) {
+  if (b.size() < 36 || b.compare(0, 4, "MPOS") != 0 || read_le<uint16_t>(b, 4) != 1) return std::nullopt;
+  const uint16_t n = read_le<uint16_t>(b, 6);
+  if (b.size() != 36u + 16u * n) return std::nullopt;
+  mpos_frame f;
+  f.seq = read_le<uint64_t>(b, 8);
+  f.t = read_le<double>(b, 16);
+  for (int k = 0; k < 3; ++k) f.root[k] = read_le<float>(b, 24 + 4 * k);
+  for (size_t i = 0; i < n; ++i)
+    f.q.push_back({read_le<float>(b, 36 + 16 * i), read_le<float>(b, 40 + 16 * i),
+                   read_le<float>(b, 44 + 16 * i), read_le<float>(b, 48 + 16 * i)});
+  return f;
+}
+
+// Polls fn until it returns true or the deadline passes.
+template <class Fn>
+bool eventually(Fn fn, std::chrono::milliseconds within = 20s) {
+  const auto deadline = std::chrono::steady_clock::now() + within;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (fn()) return true;
+    std::this_thread::sleep_for(50ms);
+  }
+  return fn();
+}
+
+json stage_of(const json& pipeline, const std::string& id) {
+  for (const auto& s : pipeline["stages"])
+    if (s["id"] == id) return s;
+  return json();
+}
+
+TEST(Outputs, BinaryPosesOnTheStreamEqualTheJsonOnes) {
+  daemon_process d(real_config(demo_pipeline(replay_realtime())));
+  ws_reader as_json(d.port(), "/ws?topics=pose");
+  ws_reader as_binary(d.port(), "/ws?topics=pose,gesture&encoding=binary");
+
+  // Both start with the skeleton, as JSON text.
+  std::vector<std::string> bone_names;
+  for (ws_reader* c : {&as_json, &as_binary}) {
+    const auto first = c->read(5000ms);
+    ASSERT_TRUE(first);
+    EXPECT_FALSE(first->binary);
+    const json skeleton = json::parse(first->bytes);
+    ASSERT_EQ(skeleton["type"], "skeleton");
+    bone_names.clear();
+    for (const auto& b : skeleton["bones"]) bone_names.push_back(b["name"]);
+  }
+  ASSERT_EQ(bone_names.size(), 19u);
+
+  std::map<uint64_t, json> json_poses;
+  std::map<uint64_t, mpos_frame> binary_poses;
+  const auto deadline = std::chrono::steady_clock::now() + 15s;
+  while (std::chrono::steady_clock::now() < deadline &&
+         (json_poses.size() < 60 || binary_poses.size() < 60)) {
+    if (json_poses.size() < 60) {
+      const auto m = as_json.read(3000ms);
+      ASSERT_TRUE(m);
+      ASSERT_FALSE(m->binary);
+      const json j = json::parse(m->bytes);
+      if (j["type"] == "pose") json_poses[j["seq"].get<uint64_t>()] = j;
+    }
+    if (binary_poses.size() < 60) {
+      const auto m = as_binary.read(3000ms);
+      ASSERT_TRUE(m);
+      if (!m->binary) {  // gestures (and nothing else) stay JSON text
+        EXPECT_EQ(json::parse(m->bytes)["type"], "gesture");
+        continue;
+      }
+      const auto f = read_mpos(m->bytes);
+      ASSERT_TRUE(f) << "not an MPOS frame of " << m->bytes.size() << " bytes";
+      EXPECT_EQ(m->bytes.size(), 340u);
+      binary_poses[f->seq] = *f;
+    }
+  }
+  // Latest-pose-wins may skip a frame for one client; most seqs reach both.
+  int compared = 0;
+  for (const auto& [seq, f] : binary_poses) {
+    const auto it = json_poses.find(seq);
+    if (it == json_poses.end()) continue;
+    ++compared;
+    const json& j = it->second;
+    EXPECT_EQ(f.t, j["t"].get<double>()) << "seq " << seq;  // f64 and the JSON's exact time
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(f.root[k], j["root"][k].get<double>(), 1e-5);
+    ASSERT_EQ(f.q.size(), bone_names.size());
+    for (size_t b = 0; b < bone_names.size(); ++b)
+      for (int k = 0; k < 4; ++k)
+        EXPECT_NEAR(f.q[b][k], j["q"][bone_names[b]][k].get<double>(), 1e-5)
+            << bone_names[b] << " seq " << seq;
+  }
+  EXPECT_GE(compared, 20);
+}
+
+// The value of one sample of the Prometheus text, e.g. marionette_ws_messages_encoded_total.
+double metric(uint16_t port, const std::string& name) {
+  std::istringstream lines(http_get(port, "/metrics").body);
+  std::string line;
+  while (std::getline(lines, line))
+    if (line.rfind(name, 0) == 0 && line.size() > name.size() &&
+        (line[name.size()] == ' ' || line[name.size()] == '{'))
+      return std::stod(line.substr(line.rfind(' ') + 1));
+  return -1;
+}
+
+TEST(Outputs, APoseIsEncodedOncePerEncodingWhateverTheNumberOfClients) {
+  daemon_process d(real_config(demo_pipeline(replay_realtime())));
+  std::vector<std::unique_ptr<ws_reader>> clients;
+  for (int i = 0; i < 3; ++i)
+    clients.push_back(std::make_unique<ws_reader>(d.port(), "/ws?topics=pose&encoding=binary"));
+  for (int i = 0; i < 2; ++i) clients.push_back(std::make_unique<ws_reader>(d.port(), "/ws?topics=pose"));
+  // Every client has joined once it got its skeleton and a pose.
+  for (auto& c : clients)
+    for (int k = 0; k < 2; ++k) ASSERT_TRUE(c->read(5000ms));
+  const auto poses_made = [&] {
+    return stage_of(http_get(d.port(), "/api/pipeline").json(), "synthesizer")["counters"]["emitted"]
+        .get<double>();
+  };
+  const double encoded0 = metric(d.port(), "marionette_ws_messages_encoded_total"), poses0 = poses_made();
+  ASSERT_GE(encoded0, 0) << "no marionette_ws_messages_encoded_total in /metrics";
+  // Keep the clients reading so none of them is stalled, for about a second of poses.
+  const auto until = std::chrono::steady_clock::now() + 1200ms;
+  while (std::chrono::steady_clock::now() < until)
+    for (auto& c : clients) ASSERT_TRUE(c->read(3000ms));
+  const double encoded1 = metric(d.port(), "marionette_ws_messages_encoded_total"), poses1 = poses_made();
+  ASSERT_GT(poses1 - poses0, 30);
+  // Two encodings in use: two encodings per pose (five if each client had its own), give or take
+  // the poses made between the two reads.
+  const double per_pose = (encoded1 - encoded0) / (poses1 - poses0);
+  EXPECT_GT(per_pose, 1.8);
+  EXPECT_LT(per_pose, 2.2);
+}
+
+TEST(Outputs, AnUnknownEncodingIsRefused) {
+  daemon_process d(real_config(demo_pipeline(replay_realtime())));
+  const auto r = http_request(d.port(), "GET", "/ws?encoding=msgpack", "",
+                              {{"Connection", "Upgrade"},
+                               {"Upgrade", "websocket"},
+                               {"Sec-WebSocket-Version", "13"},
+                               {"Sec-WebSocket-Key", "dGhlIHNhbXBsZSBub25jZQ=="}});
+  EXPECT_EQ(r.status, 400u);
+  EXPECT_EQ(r.json()["error"], "invalid encoding");
+  EXPECT_EQ(r.json()["detail"], "unknown encoding \"msgpack\" (known: json, binary)");
+}
+
+TEST(Outputs, RecordsPosesOverRestAndExportsBvhTheSynthesizerLoads) {
+  daemon_process d(real_config(
+      demo_pipeline(replay_realtime(), json::array({{{"id", "recorder"}, {"stage", "sink.recorder"}}}))));
+  const auto post = [&](const std::string& target, const json& body) {
+    return http_request(d.port(), "POST", target, body.is_null() ? "" : body.dump(),
+                        {{"Content-Type", "application/json"}});
+  };
+  EXPECT_EQ(post("/api/recordings/poses/stop", nullptr).status, 409u);
+  EXPECT_EQ(post("/api/recordings/poses", {{"name", "../x"}}).status, 422u);
+  ASSERT_EQ(post("/api/recordings/poses", {{"name", "take-1"}}).status, 201u);
+  EXPECT_EQ(post("/api/recordings/poses", {{"name", "take-2"}}).status, 409u);
+  ASSERT_TRUE(eventually([&] {
+    const json list = http_get(d.port(), "/api/recordings/poses").json();
+    return list["recording"].is_object() && list["recording"]["frames"].get<int>() >= 60;
+  }));
+  const auto stopped = post("/api/recordings/poses/stop", nullptr);
+  ASSERT_EQ(stopped.status, 200u) << stopped.body;
+  const json summary = stopped.json();
+  EXPECT_EQ(summary["name"], "take-1");
+  const size_t frames = summary["frames"];
+  EXPECT_GE(frames, 60u);
+  EXPECT_EQ(summary["bones"], 19);
+
+  const json list = http_get(d.port(), "/api/recordings/poses").json();
+  ASSERT_EQ(list["recordings"].size(), 1u);
+  EXPECT_EQ(list["recordings"][0]["name"], "take-1");
+  EXPECT_TRUE(list["recording"].is_null());
+
+  const auto raw = http_get(d.port(), "/api/recordings/poses/take-1.ndjson");
+  ASSERT_EQ(raw.status, 200u);
+  EXPECT_EQ(raw.headers.at("content-type"), "application/x-ndjson");
+  std::istringstream lines(raw.body);
+  std::string line;
+  size_t poses = 0;
+  double last_t = -1;
+  std::getline(lines, line);
+  EXPECT_EQ(json::parse(line)["type"], "skeleton");
+  while (std::getline(lines, line)) {
+    const json p = json::parse(line);
+    ASSERT_EQ(p["type"], "pose");
+    EXPECT_GE(p["t"].get<double>(), last_t);
+    last_t = p["t"];
+    ++poses;
+  }
+  EXPECT_EQ(poses, frames);
+
+  const auto bvh = http_get(d.port(), "/api/recordings/poses/take-1.bvh");
+  ASSERT_EQ(bvh.status, 200u);
+  EXPECT_EQ(bvh.body.rfind("HIERARCHY", 0), 0u);
+  EXPECT_EQ(http_get(d.port(), "/api/recordings/poses/take-9.bvh").status, 404u);
+  EXPECT_EQ(http_get(d.port(), "/api/recordings/poses/take-1.fbx").status, 404u);
+
+  // The synthesizer's own BVH loader and retargeting take the export as a clip.
+  const auto clip =
+      http_request(d.port(), "POST", "/api/clips?name=recorded", bvh.body, {{"Content-Type", "text/plain"}});
+  ASSERT_EQ(clip.status, 201u) << clip.body;
+  EXPECT_GE(clip.json()["frames"].get<int>(), 2);
+}
+
+TEST(Outputs, ASensorRecordingReplayedTwiceRecordsTheSamePoses) {
+  // Two pipelines in one daemon replay the same file as fast as they can, each recording its
+  // poses from the start; at shutdown both recordings are saved.
+  const fs::path dir = fs::temp_directory_path() / ("marionette-outputs-it-" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const json replay = {
+      {"file", source_dir + "/data/demo/digits-replay.csv"}, {"loop", false}, {"rate", "max"}};
+  json pipelines = json::array();
+  for (const char* name : {"first", "second"})
+    pipelines.push_back(
+        {{"name", name},
+         {"stages",
+          demo_pipeline(
+              replay, json::array({{{"id", "recorder"},
+                                    {"stage", "sink.recorder"},
+                                    {"params", {{"dir", (dir / name).string()}, {"record", "replay"}}}}}))}});
+  daemon_process d(real_config(pipelines, true));
+  for (const char* name : {"first", "second"}) {
+    // Done: the replay finished (it was connected, emitted, and disconnected), nothing is
+    // queued, and the recorder got every pose the synthesizer made.
+    ASSERT_TRUE(eventually(
+        [&] {
+          const json p = http_get(d.port(), std::string("/api/pipeline?name=") + name).json();
+          const json sensor = stage_of(p, "sensor"), synth = stage_of(p, "synthesizer"),
+                     recorder = stage_of(p, "recorder");
+          return sensor["counters"]["emitted"].get<uint64_t>() > 2000 &&
+                 sensor["gauges"].value("connected", 1.0) == 0.0 &&
+                 p["queue"]["pending"].get<uint64_t>() == 0 &&
+                 recorder["counters"]["received"] == synth["counters"]["emitted"];
+        },
+        30s))
+        << name;
+  }
+  ASSERT_EQ(d.stop(SIGTERM, 10s), 0);
+  std::string recorded[2];
+  int i = 0;
+  for (const char* name : {"first", "second"}) {
+    std::ifstream in(dir / name / "replay.ndjson");
+    std::stringstream text;
+    text << in.rdbuf();
+    recorded[i++] = text.str();
+  }
+  const auto count_lines = [](const std::string& s) { return std::count(s.begin(), s.end(), '\n'); };
+  EXPECT_GT(count_lines(recorded[0]), 2000);
+  EXPECT_EQ(count_lines(recorded[0]), count_lines(recorded[1]));
+  EXPECT_TRUE(recorded[0] == recorded[1]) << "the two replays recorded different poses";
+  fs::remove_all(dir);
+}
+
+// The OpenAPI file's paths and their methods, read with a minimal YAML reading: a path is a
+// two-space-indented key starting with '/' under `paths:`, a method a four-space-indented key.
+std::map<std::string, std::set<std::string>> openapi_operations(const std::string& text) {
+  std::map<std::string, std::set<std::string>> out;
+  std::istringstream in(text);
+  std::string line, path;
+  bool in_paths = false;
+  const std::regex path_key(R"(^  (/[^:\s]*):\s*$)"),
+      method_key(R"(^    (get|put|post|delete|patch|head|options):\s*$)");
+  std::smatch m;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] != ' ' && line[0] != '#') in_paths = line.rfind("paths:", 0) == 0;
+    if (!in_paths) continue;
+    if (std::regex_match(line, m, path_key)) {
+      path = m[1];
+      out[path];
+    } else if (!path.empty() && std::regex_match(line, m, method_key)) {
+      std::string method = m[1];
+      for (auto& c : method) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      out[path].insert(method);
+    }
+  }
+  return out;
+}
+
+TEST(Outputs, EveryRegisteredRouteIsInTheOpenApiDocument) {
+  daemon_process d(real_config(
+      demo_pipeline(replay_realtime(), json::array({{{"id", "recorder"}, {"stage", "sink.recorder"}}}))));
+  const auto r = http_get(d.port(), "/api/routes");
+  ASSERT_EQ(r.status, 200u);
+  std::ifstream in(source_dir + "/api/openapi.yaml");
+  ASSERT_TRUE(in) << "api/openapi.yaml is missing";
+  std::stringstream text;
+  text << in.rdbuf();
+  ASSERT_EQ(text.str().rfind("openapi: 3.0", 0), 0u);
+  const auto documented = openapi_operations(text.str());
+
+  std::set<std::pair<std::string, std::string>> served;
+  const json routes = r.json()["routes"];  // kept: a loop over a temporary's member would dangle
+  ASSERT_GE(routes.size(), 20u);
+  for (const auto& route : routes) {
+    const std::string method = route["method"], pattern = route["pattern"];
+    served.insert({method, pattern});
+    const auto it = documented.find(pattern);
+    EXPECT_TRUE(it != documented.end() && it->second.count(method))
+        << method << " " << pattern << " is not documented";
+  }
+  // Every stage's routes are there (recognizer, synthesizer, recorder) and the daemon's own.
+  for (const auto& [method, pattern] :
+       std::vector<std::pair<std::string, std::string>>{{"GET", "/api/health"},
+                                                        {"GET", "/api/routes"},
+                                                        {"GET", "/metrics"},
+                                                        {"GET", "/api/templates"},
+                                                        {"PUT", "/api/mappings/{id}"},
+                                                        {"POST", "/api/recordings/poses"},
+                                                        {"GET", "/api/skeleton"}})
+    EXPECT_TRUE(served.count({method, pattern})) << method << " " << pattern << " is not served";
+  // And the document describes nothing the daemon does not serve (the stream is not a route).
+  EXPECT_TRUE(documented.count("/ws"));
+  for (const auto& [path, methods] : documented) {
+    if (path == "/ws") continue;
+    for (const auto& method : methods)
+      EXPECT_TRUE(served.count({method, path})) << method << " " << path << " is documented but not served";
+  }
+}
+
+}  // namespace outputs_it

@@ -9,7 +9,8 @@
 
 #include "test_stages.hpp"
 
-using namespace marionette;
+namespace config = marionette::config;
+namespace pipeline = marionette::pipeline;
 using nlohmann::json;
 
 namespace {
@@ -19,7 +20,7 @@ config::pipeline_config make_config(const std::string& stages_json) {
   return cfg.pipelines[0];
 }
 
-std::string startup_error_of(const std::string& stages_json, const registry::registry& reg) {
+std::string startup_error_of(const std::string& stages_json, const marionette::registry::registry& reg) {
   pipeline::pipeline p(make_config(stages_json), "test.json",
                        ::testing::TempDir() + "marionette-pipeline-test");
   try {
@@ -34,7 +35,7 @@ std::string startup_error_of(const std::string& stages_json, const registry::reg
 class PipelineTest : public ::testing::Test {
  protected:
   void SetUp() override { reg_.add_static(test_stages_entry(), "test-stages"); }
-  registry::registry reg_;
+  marionette::registry::registry reg_;
 };
 
 }  // namespace

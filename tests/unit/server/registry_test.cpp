@@ -4,7 +4,12 @@
 
 #include "test_stages.hpp"
 
-using namespace marionette::registry;
+using marionette::registry::module_status;
+using marionette::registry::stage_type_status;
+using marionette::registry::abi_compatible;
+using marionette::registry::module_record;
+using marionette::registry::stage_type;
+using plugin_registry = marionette::registry::registry;
 
 namespace {
 const std::string broken_dir = std::string(MARIONETTE_BINARY_DIR) + "/tests/broken-plugins/";
@@ -20,7 +25,7 @@ TEST(AbiRule, SameMajorAndMinorNotNewer) {
 }
 
 TEST(Registry, EachBrokenModuleGetsItsStatus) {
-  registry reg;
+  plugin_registry reg;
   const struct {
     const char* file;
     module_status status;
@@ -44,7 +49,7 @@ TEST(Registry, EachBrokenModuleGetsItsStatus) {
 }
 
 TEST(Registry, AStageWithAnInvalidSchemaIsRefusedWithTheReason) {
-  registry reg;
+  plugin_registry reg;
   const module_record& m = reg.load(broken_dir + "broken_bad_schema.so");
   EXPECT_EQ(m.status, module_status::ok);
   ASSERT_EQ(reg.stage_types().size(), 1u);
@@ -54,7 +59,7 @@ TEST(Registry, AStageWithAnInvalidSchemaIsRefusedWithTheReason) {
 }
 
 TEST(Registry, LoadsAGoodModuleAndListsItsStages) {
-  registry reg;
+  plugin_registry reg;
   reg.scan({good_dir});
   ASSERT_EQ(reg.modules().size(), 1u);
   EXPECT_EQ(reg.modules()[0]->status, module_status::ok);
@@ -69,7 +74,7 @@ TEST(Registry, LoadsAGoodModuleAndListsItsStages) {
 }
 
 TEST(Registry, StaticRegistrationNeedsNoDlopenAndDuplicatesAreRefused) {
-  registry reg;
+  plugin_registry reg;
   reg.add_static(test_stages_entry(), "test-stages");
   reg.add_static(test_stages_entry(), "test-stages-again");
   ASSERT_NE(reg.find("test.source"), nullptr);
@@ -84,7 +89,7 @@ TEST(Registry, StaticRegistrationNeedsNoDlopenAndDuplicatesAreRefused) {
 }
 
 TEST(Registry, AMissingPluginDirectoryIsRecorded) {
-  registry reg;
+  plugin_registry reg;
   reg.scan({"/nonexistent/plugins"});
   ASSERT_EQ(reg.modules().size(), 1u);
   EXPECT_EQ(reg.modules()[0]->status, module_status::not_found);

@@ -37,6 +37,10 @@ struct round_spec {
   double rate = 100;
   int clients = 100;
   std::string scenario = "baseline";  // baseline | stalled | slow | churn
+  std::string encoding = "json";      // json | binary (/ws?encoding=)
+  std::string target() const {
+    return encoding == "json" ? "/ws?topics=pose" : "/ws?topics=pose&encoding=" + encoding;
+  }
 };
 
 // What one run measured, over the well-behaved clients only.
@@ -86,14 +90,14 @@ class client_set {
   client_set(uint16_t port, const round_spec& spec, int threads) : guard_(asio::make_work_guard(ioc_)) {
     for (int i = 0; i < threads; ++i) pool_.emplace_back([this] { ioc_.run(); });
     for (int i = 0; i < spec.clients; ++i) {
-      readers_.push_back(std::make_shared<pose_client>(ioc_, client_behaviour::reads, "/ws?topics=pose"));
+      readers_.push_back(std::make_shared<pose_client>(ioc_, client_behaviour::reads, spec.target()));
       readers_.back()->start(port);
     }
     wait_for([this] { return ready() + failed() == readers_.size(); }, std::chrono::seconds(60));
     if (spec.scenario == "stalled" || spec.scenario == "slow") {
       odd_ = std::make_shared<pose_client>(
           ioc_, spec.scenario == "stalled" ? client_behaviour::stops_reading : client_behaviour::reads_slowly,
-          "/ws?topics=pose");
+          spec.target());
       odd_->start(port);
       wait_for([this] { return odd_->ready || odd_->failed; }, std::chrono::seconds(10));
     }
@@ -329,7 +333,7 @@ fs::path own_dir() { return fs::canonical("/proc/self/exe").parent_path(); }
 
 int main(int argc, char** argv) {
   CLI::App app{"End-to-end latency of the marionette daemon: sensor sample sent to pose received"};
-  std::string rates = "100,1000", client_counts = "1,100,1000";
+  std::string rates = "100,1000", client_counts = "1,100,1000", encodings = "json";
   double seconds = 5, soak_minutes = 0;
   int runs = 1, threads = 1;
   bool isolation = false, json_out = false;
@@ -340,6 +344,8 @@ int main(int argc, char** argv) {
   app.add_option("--clients", client_counts, "WebSocket client counts, comma-separated")
       ->capture_default_str();
   app.add_option("--seconds", seconds, "Samples sent per run, in seconds at the rate")->capture_default_str();
+  app.add_option("--encodings", encodings, "Pose encodings on /ws: json, binary or both")
+      ->capture_default_str();
   app.add_option("--runs", runs, "Runs of each case (the median is reported)")->capture_default_str();
   app.add_option("--threads", threads, "Client I/O threads")->capture_default_str();
   app.add_flag("--isolation", isolation,
@@ -385,14 +391,18 @@ int main(int argc, char** argv) {
     if (soak_minutes > 0) return run_soak(*daemon, feed, demo, soak_minutes, threads);
 
     std::vector<round_spec> specs;
-    for (double r : parse_list(rates))
-      for (double n : parse_list(client_counts)) specs.push_back({r, static_cast<int>(n), "baseline"});
+    std::vector<std::string> encoding_list;
+    std::stringstream encoding_text(encodings);
+    for (std::string e; std::getline(encoding_text, e, ',');) encoding_list.push_back(e);
+    for (const std::string& e : encoding_list)
+      for (double r : parse_list(rates))
+        for (double n : parse_list(client_counts)) specs.push_back({r, static_cast<int>(n), "baseline", e});
     if (isolation)
-      for (const char* s : {"baseline", "stalled", "slow", "churn"}) specs.push_back({100, 100, s});
+      for (const char* s : {"baseline", "stalled", "slow", "churn"}) specs.push_back({100, 100, s, "json"});
     if (!json_out)
-      fmt::print("{:>5} {:>7} {:<9} {:>7} {:>7} {:>16} {:>8} {:>10} {:>8} {:>8} {:>9} {:>10}\n", "Hz",
-                 "clients", "beside", "p50 ms", "p99 ms", "p99 spread", "max ms", "delivered", "dmn CPU",
-                 "dmn RSS", "clnt CPU", "extra");
+      fmt::print("{:>5} {:>7} {:<6} {:<9} {:>7} {:>7} {:>16} {:>8} {:>10} {:>8} {:>8} {:>9} {:>10}\n", "Hz",
+                 "clients", "enc", "beside", "p50 ms", "p99 ms", "p99 spread", "max ms", "delivered",
+                 "dmn CPU", "dmn RSS", "clnt CPU", "extra");
     for (const round_spec& spec : specs) {
       std::vector<round_figures> all;
       for (int i = 0; i < runs; ++i) all.push_back(run_round(*daemon, feed, spec, seconds, threads));
@@ -412,6 +422,7 @@ int main(int argc, char** argv) {
         std::printf("%s\n", json{{"rate_hz", spec.rate},
                                  {"clients", spec.clients},
                                  {"beside", spec.scenario},
+                                 {"encoding", spec.encoding},
                                  {"runs", runs},
                                  {"connected", all.back().connected},
                                  {"p50_ms", p50.median},
@@ -429,8 +440,9 @@ int main(int argc, char** argv) {
                                 .c_str());
       } else {
         fmt::print(
-            "{:5.0f} {:7} {:<9} {:7.3f} {:7.3f} {:>16} {:8.2f} {:9.1f}% {:8.2f} {:8.1f} {:9.2f} {:>10}\n",
-            spec.rate, spec.clients, spec.scenario, p50.median, p99.median,
+            "{:5.0f} {:7} {:<6} {:<9} {:7.3f} {:7.3f} {:>16} {:8.2f} {:9.1f}% {:8.2f} {:8.1f} {:9.2f} "
+            "{:>10}\n",
+            spec.rate, spec.clients, spec.encoding, spec.scenario, p50.median, p99.median,
             fmt::format("{:.3f}-{:.3f}", p99.low, p99.high), mx.median, del.median * 100, dcpu.median,
             rss.median, ccpu.median, extra);
       }

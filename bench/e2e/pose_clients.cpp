@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <bit>
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <future>
 #include <string_view>
 
@@ -78,12 +80,19 @@ void pose_client::on_frame(int64_t now_ns) {
   frames.fetch_add(1, std::memory_order_relaxed);
   if (!block_) return;
   const std::string_view text(static_cast<const char*>(buffer_.data().data()), buffer_.size());
-  // Pose frames begin {"type":"pose","seq":N,"t":T; only t is needed.
-  if (text.rfind(R"({"type":"pose")", 0) != 0) return;
-  const size_t at = text.find(R"("t":)");
-  if (at == std::string_view::npos) return;
-  const std::string number(text.substr(at + 4, 32));
-  const double t = std::strtod(number.c_str(), nullptr);
+  double t = 0;
+  if (text.rfind("MPOS", 0) == 0 && text.size() >= 24) {
+    // Binary poses (api/marionette/pose_codec.hpp): t is the little-endian f64 at offset 16.
+    static_assert(std::endian::native == std::endian::little);
+    std::memcpy(&t, text.data() + 16, sizeof t);
+  } else {
+    // JSON pose frames begin {"type":"pose","seq":N,"t":T; only t is needed.
+    if (text.rfind(R"({"type":"pose")", 0) != 0) return;
+    const size_t at = text.find(R"("t":)");
+    if (at == std::string_view::npos) return;
+    const std::string number(text.substr(at + 4, 32));
+    t = std::strtod(number.c_str(), nullptr);
+  }
   const auto k = block_->index_of(t);
   if (!k || static_cast<int64_t>(*k) <= last_index_) return;
   const int64_t sent = block_->sent_at(*k);

@@ -1,1 +1,3 @@
 marionette_add_fuzzer(marionette_synthesizer_bvh_fuzz SOURCES bvh_fuzz.cpp LIBS marionette::synthesizer_core)
+marionette_add_fuzzer(marionette_synthesizer_mapping_fuzz SOURCES mapping_fuzz.cpp LIBS marionette::synthesizer_core)
+target_compile_definitions(marionette_synthesizer_mapping_fuzz PRIVATE MARIONETTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,3 @@
+# libFuzzer targets of the daemon: the config loader and the WebSocket topic list of control messages.
+marionette_add_fuzzer(marionette_server_config_fuzzer SOURCES config_fuzzer.cpp LIBS marionette::server)
+marionette_add_fuzzer(marionette_server_ws_topics_fuzzer SOURCES ws_topics_fuzzer.cpp LIBS marionette::server)

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 namespace marionette::sinks {
@@ -32,7 +34,6 @@ void pose_recording::add(const mar_pose_frame& f) {
 }
 
 std::string to_ndjson(const pose_recording& rec) {
-  // nlohmann prints doubles with the shortest text that reads back to the same value.
   json bones = json::array();
   for (const auto& b : rec.bones) bones.push_back({{"name", b.name}, {"parent", b.parent}, {"rest", b.rest}});
   std::string out = json{{"type", "skeleton"},
@@ -41,15 +42,39 @@ std::string to_ndjson(const pose_recording& rec) {
                          {"frame", "right-handed, +Y up, metres, facing +Z"}}
                         .dump(-1, ' ', false, json::error_handler_t::replace);
   out += '\n';
+  // Pose lines are formatted directly (a JSON object per frame costs ten times more): fmt's "{}"
+  // prints the shortest text that reads back to the same double. JSON has no NaN: null.
+  std::vector<std::string> keys;
+  for (const auto& b : rec.bones)
+    keys.push_back(json(b.name).dump(-1, ' ', false, json::error_handler_t::replace) + ":[");
+  fmt::memory_buffer buf;
+  const auto number = [&buf](double v) {
+    if (std::isfinite(v))
+      fmt::format_to(std::back_inserter(buf), "{}", v);
+    else
+      buf.append(std::string_view("null"));
+  };
   for (const auto& f : rec.frames) {
-    json q = json::object();
-    for (size_t i = 0; i < rec.bones.size(); ++i) {
-      const auto& r = f.rotations[i];
-      q[rec.bones[i].name] = {r[1], r[2], r[3], r[0]};  // x y z w, as on /ws
+    buf.clear();
+    fmt::format_to(std::back_inserter(buf), R"({{"type":"pose","seq":{},"t":)", f.seq);
+    number(f.t);
+    buf.append(std::string_view(R"(,"root":[)"));
+    for (int k = 0; k < 3; ++k) {
+      if (k) buf.push_back(',');
+      number(f.root[k]);
     }
-    out += json{{"type", "pose"}, {"seq", f.seq}, {"t", f.t}, {"root", f.root}, {"q", std::move(q)}}.dump(
-        -1, ' ', false, json::error_handler_t::replace);
-    out += '\n';
+    buf.append(std::string_view(R"(],"q":{)"));
+    for (size_t i = 0; i < rec.bones.size(); ++i) {
+      if (i) buf.push_back(',');
+      buf.append(keys[i]);
+      const auto& r = f.rotations[i];  // x y z w, as on /ws
+      for (int k : {1, 2, 3, 0}) {
+        number(r[k]);
+        buf.push_back(k == 0 ? ']' : ',');
+      }
+    }
+    buf.append(std::string_view("}}\n"));
+    out.append(buf.data(), buf.size());
   }
   return out;
 }

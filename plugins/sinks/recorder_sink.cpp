@@ -15,7 +15,7 @@ using nlohmann::json;
 recorder_sink::recorder_sink(sdk::host_ref host, const json& params)
     : stage(host),
       record_at_start_(params.value("record", std::string())),
-      max_frames_(params.value("max_frames", size_t{360000})) {
+      max_frames_(params.value("max_frames", size_t{60000})) {
   const std::string dir = params.value("dir", std::string());
   dir_ = dir.empty() ? fs::path(host.data_dir()) : fs::path(dir);
   if (dir_.empty()) throw sdk::bad_params("dir: no folder given and the host offers no data folder");
@@ -107,6 +107,8 @@ json recorder_sink::finish() {
       {"duration_s", current_.frames.empty() ? 0.0 : current_.frames.back().t - current_.frames.front().t},
       {"files", {name + ".ndjson", name + ".bvh"}}};
   name_.reset();
+  last_name_ = name;
+  last_ = std::move(current_);
   current_ = {};
   skeleton_ = nullptr;
   host().gauge("recording", 0.0);
@@ -148,6 +150,8 @@ sdk::http_response recorder_sink::serve_file(std::string_view file) const {
                           std::string(file) + " (ask for <name>.ndjson or <name>.bvh)");
   std::ifstream in(file_of(name), std::ios::binary);
   if (!in) throw sdk::http_error(404, "no such recording", name);
+  if (ext == ".bvh" && name == last_name_)
+    return {200, "text/plain; charset=utf-8", to_bvh_text(last_, bvh_)};
   std::stringstream text;
   text << in.rdbuf();
   if (ext == ".ndjson") return {200, "application/x-ndjson", text.str()};

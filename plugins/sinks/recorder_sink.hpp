@@ -30,7 +30,7 @@ class recorder_sink final : public sdk::stage {
       R"({"type": "object", "additionalProperties": false, "properties": {)"
       R"("dir": {"type": "string", "default": "", "description": "folder of the recordings; empty = the stage's data folder"},)"
       R"("record": {"type": "string", "default": "", "description": "start recording under this name at start-up (saved at stop or shutdown); empty = only on request"},)"
-      R"("max_frames": {"type": "integer", "minimum": 1, "maximum": 10000000, "default": 360000, "description": "frames kept per recording; later ones are counted as dropped"},)"
+      R"("max_frames": {"type": "integer", "minimum": 1, "maximum": 10000000, "default": 60000, "description": "frames kept per recording; later ones are counted as dropped"},)"
       R"("bvh_fps": {"type": "number", "minimum": 0, "maximum": 1000, "default": 60, "description": "BVH frame rate (frames resampled); 0 = one BVH frame per recorded frame"},)"
       R"("bone_names": {"type": "object", "additionalProperties": {"type": "string", "minLength": 1}, "default": {}, "description": "BVH joint name per VRM bone name, e.g. {\"hips\": \"Hips\"}; others keep their VRM name"})"
       "}}",
@@ -54,6 +54,7 @@ class recorder_sink final : public sdk::stage {
   std::filesystem::path file_of(const std::string& name) const { return dir_ / (name + ".ndjson"); }
   nlohmann::json list() const;
   sdk::http_response serve_file(std::string_view file) const;
+  // The export and the save run on the pipeline thread: see docs/outputs.md for what they cost.
 
   std::filesystem::path dir_;
   std::string record_at_start_;
@@ -61,6 +62,9 @@ class recorder_sink final : public sdk::stage {
   bvh_export_settings bvh_;
   std::optional<std::string> name_;  // the recording in progress
   pose_recording current_;
+  // The last saved recording, kept so its BVH export needs no reading back of the file.
+  std::string last_name_;
+  pose_recording last_;
   const mar_skeleton* skeleton_ = nullptr;  // the skeleton current_ was copied from
   uint64_t dropped_ = 0;
 };

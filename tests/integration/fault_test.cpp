@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "support/chain_support.hpp"
 #include "support/daemon_process.hpp"
 
 using namespace marionette::testing;
@@ -306,4 +307,45 @@ TEST(Fault, InvalidUtf8IsClosedWith1007WhileOthersAreServed) {
   ws_client next(d.port(), "/ws?topics=pose");
   ASSERT_TRUE(next.read_json(3000ms));
   EXPECT_TRUE(receives_poses(next, 5));
+}
+
+TEST(Fault, ASensorThatDisconnectsMidLineIsCountedAndTheNextConnectionIsRead) {
+  daemon_process d(
+      plugin_config(json::array({{{"id", "sensor"},
+                                  {"stage", "sensor.tcp"},
+                                  {"params", {{"listen", "127.0.0.1:0"}, {"format", "csv"}}}}})));
+  const uint16_t sensor_port = logged_sensor_port(d);
+  ws_client ws(d.port(), "/ws?topics=imu");
+  ASSERT_TRUE(ws.read_json(10s));  // skeleton
+  const std::string header = "t,gx,gy,gz,ax,ay,az,mx,my,mz\n";
+  const auto line = [](double t) {
+    char text[128];
+    std::snprintf(text, sizeof text, "%.3f,0.01,-0.02,0.03,0.1,0.2,9.8,20,0,-40\n", t);
+    return std::string(text);
+  };
+  const auto sensor_value = [&](const std::string& name) {
+    return stage_value(pipeline_stage(d.port(), "sensor"), name);
+  };
+  boost::asio::io_context ioc;
+  {
+    boost::asio::ip::tcp::socket s(ioc);
+    s.connect({boost::asio::ip::make_address("127.0.0.1"), sensor_port});
+    // Three whole samples, then the connection drops in the middle of the fourth.
+    boost::asio::write(
+        s, boost::asio::buffer(header + line(0.01) + line(0.02) + line(0.03) + "0.040,0.01,-0.0"));
+  }
+  EXPECT_TRUE(
+      eventually([&] { return sensor_value("dropped.malformed") >= 1 && sensor_value("emitted") >= 3; }));
+  EXPECT_EQ(sensor_value("dropped.malformed"), 1);
+  EXPECT_EQ(sensor_value("emitted"), 3);
+  // The next connection starts clean: its samples all arrive, the first one whole.
+  boost::asio::ip::tcp::socket s(ioc);
+  s.connect({boost::asio::ip::make_address("127.0.0.1"), sensor_port});
+  boost::asio::write(s, boost::asio::buffer(header + line(0.05) + line(0.06) + line(0.07)));
+  EXPECT_TRUE(eventually([&] { return sensor_value("emitted") >= 6; }));
+  EXPECT_EQ(sensor_value("emitted"), 6);
+  EXPECT_EQ(sensor_value("dropped.malformed"), 1);
+  auto last = read_until(ws, 10000ms, [](const json& m) { return m["type"] == "imu" && m["t"] == 0.07; });
+  EXPECT_TRUE(last);
+  EXPECT_EQ(http_get(d.port(), "/api/health").status, 200u);
 }

@@ -5,6 +5,10 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+// Inside a named namespace, so the using-directive and the helpers stay out of the other test
+// files of a unity batch.
+namespace encode_tests {
+
 using namespace marionette::ws;
 using nlohmann::json;
 
@@ -118,3 +122,5 @@ TEST(Encode, PoseEncodingIsJsonOrBinary) {
   EXPECT_EQ(error, "unknown encoding \"msgpack\" (known: json, binary)");
   EXPECT_EQ(to_string(pose_encoding::binary), "binary");
 }
+
+}  // namespace encode_tests

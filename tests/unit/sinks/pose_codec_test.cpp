@@ -7,7 +7,8 @@
 
 #include <cstring>
 
-namespace {
+// A named namespace: these helpers stay out of the other files of a unity batch.
+namespace pose_codec_tests {
 
 using marionette::sinks::testing::test_pose;
 namespace mpos = marionette::mpos;
@@ -85,4 +86,4 @@ TEST(PoseCodec, DecoderRefusesWrongMagicVersionAndSize) {
   EXPECT_FALSE(mpos::decode("").has_value());
 }
 
-}  // namespace
+}  // namespace pose_codec_tests

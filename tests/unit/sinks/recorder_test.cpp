@@ -14,7 +14,8 @@
 #include <fstream>
 #include <sstream>
 
-namespace {
+// A named namespace: these helpers stay out of the other files of a unity batch.
+namespace recorder_tests {
 
 using namespace marionette::sinks;
 using marionette::sinks::testing::small_skeleton;
@@ -163,4 +164,4 @@ TEST(RecorderSink, RefusesABadNameAtStart) {
   EXPECT_STREQ(stage.error().message, "record: a name is 1 to 64 letters, digits, '_' or '-'");
 }
 
-}  // namespace
+}  // namespace recorder_tests

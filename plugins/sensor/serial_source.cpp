@@ -2,6 +2,8 @@
 
 #include <boost/asio/post.hpp>
 
+#include <sys/stat.h>
+
 #include <chrono>
 
 namespace marionette::sensor {
@@ -15,6 +17,7 @@ serial_source::serial_source(sdk::host_ref host, const nlohmann::json& params)
       reopen_(params.value("reopen_s", 0.5)),
       port_(io_.context()),
       timer_(io_.context()),
+      watch_timer_(io_.context()),
       parser_(new_parser()) {
   if (device_.empty()) throw sdk::bad_params("device: must name a serial device");
   if (baud_ < 50) throw sdk::bad_params("baud: must be at least 50");
@@ -51,17 +54,27 @@ void serial_source::try_open() {
     warned_ = true;
     return schedule_open();
   }
+  struct stat opened {};
+  opened_rdev_ = ::fstat(port_.native_handle(), &opened) == 0 ? opened.st_rdev : 0;
   warned_ = false;
   host().info("opened " + device_ + " at " + std::to_string(baud_) + " baud");
   host().count("connections");
   parser_->reset();
   set_connected(true);
   do_read();
+  watch_device();
 }
 
+namespace {
+
+std::chrono::steady_clock::duration serial_seconds(double s) {
+  return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
+}
+
+}  // namespace
+
 void serial_source::schedule_open() {
-  timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(reopen_)));
+  timer_.expires_after(serial_seconds(reopen_));
   timer_.async_wait([this](boost::system::error_code ec) {
     if (!ec) try_open();
   });
@@ -71,17 +84,36 @@ void serial_source::do_read() {
   port_.async_read_some(asio::buffer(buffer_), [this](boost::system::error_code ec, std::size_t n) {
     if (ec == asio::error::operation_aborted) return;
     if (n > 0) parser_->feed(std::string_view(buffer_.data(), n), host().now(), *this);
-    if (ec) return close_port(ec);
+    if (ec) return close_port(ec.message());
     do_read();
   });
 }
 
-// Unplugged (EIO), hung up (EOF) or failed: close, and look for the device again.
-void serial_source::close_port(const boost::system::error_code& why) {
+void serial_source::watch_device() {
+  watch_timer_.expires_after(serial_seconds(reopen_));
+  watch_timer_.async_wait([this](boost::system::error_code ec) {
+    if (ec || !port_.is_open()) return;
+    if (!device_still_there()) return close_port("the device is gone");
+    watch_device();
+  });
+}
+
+// The path (a by-id symlink, followed) must still exist and name the same character device;
+// a different device number means the board came back under another node while the old one
+// stayed open.
+bool serial_source::device_still_there() const {
+  struct stat now {};
+  if (::stat(device_.c_str(), &now) != 0) return false;
+  return opened_rdev_ == 0 || now.st_rdev == opened_rdev_;
+}
+
+// Unplugged (EIO), hung up (EOF), failed, or its path gone: close, and look for the device again.
+void serial_source::close_port(const std::string& why) {
   parser_->finish(host().now(), *this);
-  host().warn("lost " + device_ + ": " + why.message() + "; reopening");
+  host().warn("lost " + device_ + ": " + why + "; reopening");
   boost::system::error_code ignored;
-  port_.close(ignored);
+  watch_timer_.cancel();
+  port_.close(ignored);  // the pending read completes with operation_aborted and stops there
   set_connected(false);
   schedule_open();
 }

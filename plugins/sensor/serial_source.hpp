@@ -8,13 +8,17 @@
 #include <boost/asio/steady_timer.hpp>
 
 #include <array>
+#include <chrono>
 #include <memory>
 
 namespace marionette::sensor {
 
 // Opens `device` at `baud`, 8N1, no flow control, raw. When the port cannot be opened (not
 // plugged in yet) or fails while reading (unplugged), it retries every reopen_s seconds. A
-// missing device at start is not an error. Port work runs on the stage's I/O thread.
+// missing device at start is not an error. A read does not always fail when a device goes away
+// (another process may still hold the other end open, a driver may keep the node silent), so
+// while open it also checks every reopen_s that the path still names the device it opened.
+// Port work runs on the stage's I/O thread.
 class serial_source final : public source_stage {
  public:
   static constexpr sdk::stage_info info{
@@ -40,7 +44,9 @@ class serial_source final : public source_stage {
   void try_open();
   void schedule_open();
   void do_read();
-  void close_port(const boost::system::error_code& why);
+  void watch_device();
+  bool device_still_there() const;
+  void close_port(const std::string& why);
 
   std::string device_;
   unsigned baud_;
@@ -48,6 +54,8 @@ class serial_source final : public source_stage {
   io_thread io_;
   boost::asio::serial_port port_;
   boost::asio::steady_timer timer_;
+  boost::asio::steady_timer watch_timer_;
+  unsigned long opened_rdev_ = 0;  // the device number of the open port, to tell a new node apart
   std::unique_ptr<sample_parser> parser_;
   std::array<char, 4096> buffer_{};
   bool warned_ = false;

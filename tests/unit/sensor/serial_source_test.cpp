@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -96,6 +97,59 @@ TEST(SensorSerial, ReadsAPtyAndReopensWhenTheDeviceComesBack) {
   EXPECT_DOUBLE_EQ(samples[20].accel[2], 1.0);  // a new source: default layout, m/s^2
   EXPECT_EQ(samples[20].pressed, 1u);
   EXPECT_EQ(host.counter("dropped", "time_backwards"), 0u);
+}
+
+// The other end stays open elsewhere (another process holding the pty master, a driver that
+// keeps a node silent), so no read fails: the stage must notice from the path itself.
+TEST(SensorSerial, NoticesTheDeviceGoneWithoutAReadErrorAndReopensItsReturn) {
+  temp_dir dir;
+  const std::filesystem::path link = dir / "ttyHELD";
+  pty_pair first;
+  const int held = ::dup(first.master);  // keeps the line up after the board's own close
+  point_link(link, first.slave_name);
+
+  test_host host;
+  stage_handle stage(host, "sensor.serial", {{"device", link.string()}, {"reopen_s", 0.02}});
+  ASSERT_EQ(stage.start(), MAR_OK) << stage.error().message;
+  ASSERT_TRUE(host.wait_for([&] { return host.gauge("connected") == 1.0; }));
+  first.write(lines(1, 5));
+  ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == 5; }));
+
+  first.close();
+  std::filesystem::remove(link);  // unplugged: the node is gone, the line never hangs up
+  ASSERT_TRUE(host.wait_for([&] { return host.gauge("connected") == 0.0; }));
+  const auto logs = host.logs();
+  EXPECT_TRUE(std::any_of(logs.begin(), logs.end(), [](const std::string& l) {
+    return l.find("lost") != std::string::npos && l.find("reopening") != std::string::npos;
+  }));
+
+  pty_pair second;
+  point_link(link, second.slave_name);
+  ASSERT_TRUE(
+      host.wait_for([&] { return host.counter("connections") == 2 && host.gauge("connected") == 1.0; }));
+  second.write(lines(6, 5));
+  ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == 10; }));
+  EXPECT_DOUBLE_EQ(host.samples()[9].t, 10.0);
+  ::close(held);
+}
+
+// The path moved to a new node while the old one is still open and silent: the new one is read.
+TEST(SensorSerial, FollowsThePathToANewDeviceWhileTheOldOneStaysOpen) {
+  temp_dir dir;
+  const std::filesystem::path link = dir / "ttyMOVED";
+  pty_pair first;
+  point_link(link, first.slave_name);
+  test_host host;
+  stage_handle stage(host, "sensor.serial", {{"device", link.string()}, {"reopen_s", 0.02}});
+  ASSERT_EQ(stage.start(), MAR_OK) << stage.error().message;
+  ASSERT_TRUE(host.wait_for([&] { return host.gauge("connected") == 1.0; }));
+
+  pty_pair second;
+  point_link(link, second.slave_name);  // first stays open: no hang-up on the old line
+  ASSERT_TRUE(host.wait_for([&] { return host.counter("connections") == 2; }));
+  ASSERT_TRUE(host.wait_for([&] { return host.gauge("connected") == 1.0; }));
+  second.write(lines(1, 5));
+  ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == 5; }));
 }
 
 TEST(SensorSerial, MissingDeviceAtStartIsRetriedNotFatal) {

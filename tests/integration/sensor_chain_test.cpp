@@ -252,7 +252,7 @@ TEST(SensorChain, UdpDatagramsOfJsonLines) {
   EXPECT_NEAR((*first)["accel"][2].get<double>(), 9.80665, 1e-4);  // g converted to m/s²
 }
 
-TEST(SensorChain, SerialDeviceThroughAPseudoTerminal) {
+TEST(SensorChain, SerialDeviceThroughAPseudoTerminalUnpluggedAndBack) {
   const auto dir =
       std::filesystem::temp_directory_path() / ("marionette-serial-" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
@@ -271,6 +271,23 @@ TEST(SensorChain, SerialDeviceThroughAPseudoTerminal) {
   const json stage = pipeline_stage(d.port(), "sensor");
   EXPECT_EQ(stage["gauges"]["connected"], 1);
   EXPECT_EQ(stage["counters"]["dropped"], 0);
+
+  // Unplugged: the path goes and the line hangs up; the stage says so and waits for it.
+  pty.reset();
+  ASSERT_TRUE(eventually([&] { return stage_value(pipeline_stage(d.port(), "sensor"), "connected") == 0.0; }))
+      << d.stderr_text();
+  EXPECT_TRUE(wait_for_log(d, "lost .*ttyIMU.*reopening")) << d.stderr_text();
+
+  // Plugged in again (another pts behind the same path): reopened, and read from the start.
+  pty = std::make_unique<pseudo_serial>(device);
+  ASSERT_EQ(wait_value(d.port(), "connections", 2), 2.0) << d.stderr_text();
+  text = "t,gx,gy,gz,ax,ay,az,mx,my,mz,buttons\n";
+  for (int i = 0; i < 10; ++i) text += rest_line(t += 0.01) + "\n";
+  pty->write(text);
+  ASSERT_EQ(wait_value(d.port(), "emitted", 20), 20.0) << d.stderr_text();
+  const json again = pipeline_stage(d.port(), "sensor");
+  EXPECT_EQ(again["gauges"]["connected"], 1);
+  EXPECT_EQ(again["counters"]["dropped"], 0);
   pty.reset();
   d.stop(SIGTERM, 10s);
   std::filesystem::remove_all(dir);

@@ -16,6 +16,19 @@
 
 namespace marionette::testing {
 
+namespace daemon_process_detail {
+
+// In a forked child before exec: the test's sockets and ptys must not live on in the daemon (a
+// device it holds open is never unplugged, a server it holds never closes).
+void close_inherited_descriptors() {
+  if (::close_range(3, ~0u, 0) == 0) return;
+  for (int fd = 3; fd < 65536; ++fd) ::close(fd);
+}
+
+}  // namespace daemon_process_detail
+
+using daemon_process_detail::close_inherited_descriptors;
+
 namespace asio = boost::asio;
 namespace beast = boost::beast;
 namespace fs = std::filesystem;
@@ -77,7 +90,7 @@ daemon_process::daemon_process(const json& config, std::vector<std::string> extr
     ::dup2(out[1], 1);
     const int err = ::open((dir_ / "stderr.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(err, 2);
-    ::close(out[0]);
+    close_inherited_descriptors();
     std::vector<std::string> args = {binary,   "serve", "--config", (dir_ / "config.json").string(),
                                      "--port", "0"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
@@ -156,6 +169,7 @@ run_result run_marionette(const std::vector<std::string>& args, std::chrono::sec
     ::dup2(null, 0);
     ::dup2(out, 1);
     ::dup2(err, 2);
+    close_inherited_descriptors();
     std::vector<std::string> all = {binary};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;

@@ -7,10 +7,12 @@
 #pragma once
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -73,6 +75,28 @@ inline void remove_file_durably(const std::filesystem::path& path) {
   std::filesystem::remove(path, ec);
   if (ec) throw std::runtime_error("remove " + path.string() + ": " + ec.message());
   detail::fsync_path(path.has_parent_path() ? path.parent_path() : ".", O_RDONLY | O_DIRECTORY);
+}
+
+// Removes the temporary files that write_file_atomically() left in `dir` when its process died
+// between creating and renaming one (kill -9, power loss). Only files of processes that are no
+// longer running are removed, so a live writer sharing the folder is never disturbed. Returns
+// how many were removed; a folder that does not exist has none.
+inline std::size_t remove_stale_temporaries(const std::filesystem::path& dir) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    // ".<target>.tmp.<pid>.<counter>"
+    const auto tmp = name.rfind(".tmp.");
+    if (name.empty() || name[0] != '.' || tmp == std::string::npos || tmp == 0) continue;
+    char* end = nullptr;
+    const long pid = std::strtol(name.c_str() + tmp + 5, &end, 10);
+    if (pid <= 0 || end == nullptr || *end != '.') continue;
+    if (pid == ::getpid() || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    std::error_code remove_error;
+    if (std::filesystem::remove(entry.path(), remove_error)) ++removed;
+  }
+  return removed;
 }
 
 }  // namespace marionette::sdk

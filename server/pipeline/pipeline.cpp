@@ -7,6 +7,8 @@
 #include <chrono>
 #include <future>
 
+#include <marionette/atomic_file.hpp>
+
 #include "config/json_schema.hpp"
 #include "pipeline/owned_message.hpp"
 
@@ -34,6 +36,16 @@ std::string_view to_string(stage_status s) {
 }
 
 namespace {
+
+// remove_stale_temporaries() in the stage's data dir and every folder below it.
+std::size_t remove_stale_temporaries_under(const std::filesystem::path& dir) {
+  std::size_t removed = sdk::remove_stale_temporaries(dir);
+  std::error_code ec;
+  for (auto it = std::filesystem::recursive_directory_iterator(dir, ec);
+       !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec))
+    if (it->is_directory(ec)) removed += sdk::remove_stale_temporaries(it->path());
+  return removed;
+}
 
 double monotonic_now() {
   using namespace std::chrono;
@@ -138,6 +150,11 @@ void pipeline::build(const registry::registry& reg) {
                  fmt::format("cannot create data dir {}: {}", slot.data_dir, ec.message()));
       continue;
     }
+    // A daemon killed mid-write leaves the temporary file of an atomic write behind; the target
+    // itself is intact (old or new content), so the leftover is only clutter.
+    if (const std::size_t stale = remove_stale_temporaries_under(slot.data_dir))
+      spdlog::info("stage {}: removed {} temporary file(s) left by an interrupted write", slot.config.id,
+                   stale);
 
     slot.host.struct_size = sizeof(mar_host);
     slot.host.host_data = &slot;

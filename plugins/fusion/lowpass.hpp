@@ -89,11 +89,15 @@ class lowpass_filter {
 // not make every sample recompute coefficients. Not thread-safe.
 class sample_period_tracker {
  public:
+  // Intervals shorter than this (faster than 10 kHz) are a clock fault, not a sample rate: trusting
+  // one would turn the filters' time constants into sample counts of 1e27.
+  static constexpr double min_period = 1e-4;
+
   explicit sample_period_tracker(double tolerance = 0.02) : tolerance_(tolerance) {}
   // Feeds one measured dt (s); returns true when the estimate moved by more than the tolerance
   // since the coefficients were last computed (and then marks them current).
   bool update(double dt) {
-    if (!(dt > 0.0) || !std::isfinite(dt)) return false;
+    if (!(dt >= min_period) || !std::isfinite(dt)) return false;
     if (period_ <= 0.0) {
       period_ = dt;
     } else {

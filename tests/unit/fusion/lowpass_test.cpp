@@ -92,6 +92,14 @@ TEST(FusionCalibration, AppliesOffsetsMatricesAndTemperature) {
   EXPECT_NEAR(gyro[0], 0.0, 1e-12);
 }
 
+TEST(FusionLowpass, PeriodTrackerRefusesImplausiblyShortIntervals) {
+  mf::sample_period_tracker t;
+  EXPECT_TRUE(t.update(0.01));
+  for (int i = 0; i < 1000; ++i) EXPECT_FALSE(t.update(1e-27));  // a clock fault (found by fuzzing)
+  EXPECT_FALSE(t.update(0.5 * mf::sample_period_tracker::min_period));
+  EXPECT_DOUBLE_EQ(t.period(), 0.01);
+}
+
 TEST(FusionLowpass, PeriodTrackerIgnoresJitterAndGaps) {
   mf::sample_period_tracker t(0.02);
   EXPECT_TRUE(t.update(0.0035));

@@ -95,6 +95,21 @@ TEST(FusionRobustFilter, ConstantInputDoesNotDiverge) {
   EXPECT_LT(mf::norm(f.gyro_bias()), 1e-6);
 }
 
+TEST(FusionRobustFilter, ImplausiblyShortPeriodsAreClampedNotTrusted) {
+  // Sample times 1e-27 s apart (found by the engine fuzzer) once made the filter's warm-up
+  // counts overflow; the period is now held to the range the filters are tuned for.
+  mf::robust_filter f;
+  synthetic_imu imu(16);
+  const mf::quat truth = from_euler_deg(0, 10, 20);
+  const auto s = imu.at(truth);
+  for (int i = 0; i < 500; ++i) {
+    f.update(s.gyro, s.accel, &s.mag, i == 0 ? 0.0 : 1e-27);
+    ASSERT_TRUE(std::isfinite(f.orientation().w));
+  }
+  for (int i = 0; i < 3000; ++i) f.update(s.gyro, s.accel, &s.mag, dt);
+  EXPECT_LT(total_error_deg(f.orientation(), truth), 1.0);
+}
+
 TEST(FusionRobustFilter, BiasConvergesToAnInjectedOffsetAtRest) {
   mf::robust_filter f;
   synthetic_imu imu(15, 0.005, 0.05, 0.3);

@@ -65,6 +65,38 @@ test('the page loads with no console errors', async () => {
   assert.deepEqual(console_errors, []);
 });
 
+test('controls are buttons and labelled inputs, reachable by keyboard', async () => {
+  const problems = await page.evaluate(() => {
+    const out = [];
+    const name_of = (el) => {
+      if (el.getAttribute('aria-label')) return el.getAttribute('aria-label');
+      if (el.getAttribute('aria-labelledby')) return document.getElementById(el.getAttribute('aria-labelledby'))?.textContent;
+      if (el.labels && el.labels.length) return el.labels[0].textContent;
+      return el.getAttribute('title') || '';
+    };
+    for (const el of document.querySelectorAll('input, select, textarea')) {
+      if (el.type === 'hidden') continue;
+      if (!name_of(el).trim()) out.push(`unlabelled ${el.tagName.toLowerCase()}#${el.id}`);
+    }
+    for (const el of document.querySelectorAll('button')) {
+      if (!(el.textContent.trim() || name_of(el).trim())) out.push(`button without a name: #${el.id}`);
+      if (el.tabIndex < 0) out.push(`button out of the tab order: #${el.id}`);
+    }
+    // Anything made clickable by script must be a real control, not a bare div or span.
+    for (const el of document.querySelectorAll('div[onclick], span[onclick], [role="button"]:not(button)'))
+      out.push(`bare clickable ${el.tagName.toLowerCase()}#${el.id}`);
+    return out;
+  });
+  assert.deepEqual(problems, []);
+  // Tab reaches a control, and Enter on a focused tab button switches the panel.
+  await page.focus('#tabs button[data-tab="templates"]');
+  await page.keyboard.press('Enter');
+  assert.ok(await page.locator('#tpl-name').isVisible(), 'templates panel shown from the keyboard');
+  await page.focus('#tabs button[data-tab="live"]');
+  await page.keyboard.press('Enter');
+  assert.ok(await page.locator('#gesture-log').isVisible(), 'back to the live panel');
+});
+
 test('it connects, frames increase and the scene is drawn', async () => {
   assert.equal(await page.locator('#conn-state').textContent(), 'connected');
   const f0 = await page.evaluate(() => window.marionette.frames);

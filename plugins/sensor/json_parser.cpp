@@ -58,7 +58,9 @@ bool read_sample(const json& object, raw_sample& raw) {
     } else if ((scale = key_scale(key, "gyro", {{"_rads", 1.0}, {"_dps", deg_to_rad}})) != 0.0) {
       if (!read_vector(value, scale, s.gyro)) return false;
       has_gyro = true;
-    } else if ((scale = key_scale(key, "accel", {{"_ms2", 1.0}, {"_g", standard_gravity}, {"_mg", standard_gravity * 1e-3}})) != 0.0) {
+    } else if ((scale = key_scale(
+                    key, "accel",
+                    {{"_ms2", 1.0}, {"_g", standard_gravity}, {"_mg", standard_gravity * 1e-3}})) != 0.0) {
       if (!read_vector(value, scale, s.accel)) return false;
       has_accel = true;
     } else if ((scale = key_scale(key, "mag", {{"_ut", 1.0}, {"_gauss", 100.0}, {"_nt", 1e-3}})) != 0.0) {

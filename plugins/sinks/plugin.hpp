@@ -1,5 +1,5 @@
-// The sinks plugin's entry (sink.vmc, sink.mqtt, sensor.mqtt, sink.recorder), for static registration in tests
-// and for module.cpp, which exports it.
+// The sinks plugin's entry (sink.vmc, sink.mqtt, sensor.mqtt, sink.recorder), for static registration in
+// tests and for module.cpp, which exports it.
 #pragma once
 
 #include <marionette/plugin.h>

@@ -107,7 +107,8 @@ TEST(Daemon, ServesStaticFilesAndRefusesTraversal) {
   }
   EXPECT_EQ(http_request(d.port(), "POST", "/index.html", "x").status, 405u);
   // HEAD of an API resource: the GET's headers, and nothing after them.
-  const std::string head = raw_exchange(d.port(), "HEAD /api/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  const std::string head =
+      raw_exchange(d.port(), "HEAD /api/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(head.rfind("HTTP/1.1 200 OK\r\n", 0), 0u) << head;
   EXPECT_EQ(head.find("\r\n\r\n") + 4, head.size()) << head;
   EXPECT_EQ(head.find("Content-Length: 0\r\n"), std::string::npos) << head;

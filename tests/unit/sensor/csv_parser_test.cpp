@@ -93,8 +93,8 @@ TEST(SensorCsv, SecondsMicrosecondsNanoteslaAndSequence) {
 }
 
 TEST(SensorCsv, MilliGAndMilliGauss) {
-  const auto out =
-      parse_csv("t,gx,gy,gz,ax_mg,ay_mg,az_mg,mx_mgauss,my_mgauss,mz_mgauss\n0,0,0,0,-500,0,1000,200,0,-400\n");
+  const auto out = parse_csv(
+      "t,gx,gy,gz,ax_mg,ay_mg,az_mg,mx_mgauss,my_mgauss,mz_mgauss\n0,0,0,0,-500,0,1000,200,0,-400\n");
   ASSERT_EQ(out.samples.size(), 1u);
   EXPECT_DOUBLE_EQ(out.samples[0].accel[0], -0.5 * 9.80665);
   EXPECT_DOUBLE_EQ(out.samples[0].accel[2], 9.80665);

@@ -42,8 +42,8 @@ TEST(SensorJson, FullObject) {
 }
 
 TEST(SensorJson, MinimalObjectUsesHostTimeAndRunningSequence) {
-  const auto out =
-      parse_json("{\"gyro\":[0,0,0],\"accel\":[0,0,9.8]}\n{\"gyro\":[0,0,0],\"accel\":[0,0,9.8],\"mag\":null}");
+  const auto out = parse_json(
+      "{\"gyro\":[0,0,0],\"accel\":[0,0,9.8]}\n{\"gyro\":[0,0,0],\"accel\":[0,0,9.8],\"mag\":null}");
   ASSERT_EQ(out.samples.size(), 2u);
   EXPECT_EQ(out.samples[0].t, 50.0);
   EXPECT_EQ(out.samples[0].flags, MAR_IMU_HOST_TIME);
@@ -55,7 +55,7 @@ TEST(SensorJson, MinimalObjectUsesHostTimeAndRunningSequence) {
 TEST(SensorJson, UnitSuffixes) {
   const auto out =
       parse_json(R"({"t_ms":2000,"gyro_dps":[90,0,0],"accel_g":[0,0,-1],"mag_gauss":[0.5,0,0],"temp_c":30})"
-            "\n");
+                 "\n");
   ASSERT_EQ(out.samples.size(), 1u);
   EXPECT_DOUBLE_EQ(out.samples[0].t, 2.0);
   EXPECT_DOUBLE_EQ(out.samples[0].gyro[0], M_PI / 2);
@@ -98,11 +98,11 @@ TEST(SensorJson, EveryRejectionReasonIsCounted) {
 
 TEST(SensorJson, SequenceGapsAreCounted) {
   const auto out = parse_json(R"({"seq":1,"gyro":[0,0,0],"accel":[0,0,9.8]})"
-                         "\n"
-                         R"({"seq":2,"gyro":[0,0,0],"accel":[0,0,9.8]})"
-                         "\n"
-                         R"({"seq":6,"gyro":[0,0,0],"accel":[0,0,9.8]})"
-                         "\n");
+                              "\n"
+                              R"({"seq":2,"gyro":[0,0,0],"accel":[0,0,9.8]})"
+                              "\n"
+                              R"({"seq":6,"gyro":[0,0,0],"accel":[0,0,9.8]})"
+                              "\n");
   EXPECT_EQ(out.samples.size(), 3u);
   EXPECT_EQ(out.gaps, 1u);
   EXPECT_EQ(out.missing, 3u);

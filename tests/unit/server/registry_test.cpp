@@ -4,11 +4,11 @@
 
 #include "test_stages.hpp"
 
-using marionette::registry::module_status;
-using marionette::registry::stage_type_status;
 using marionette::registry::abi_compatible;
 using marionette::registry::module_record;
+using marionette::registry::module_status;
 using marionette::registry::stage_type;
+using marionette::registry::stage_type_status;
 using plugin_registry = marionette::registry::registry;
 
 namespace {

@@ -117,17 +117,21 @@ void tcp_source::begin_session(tcp::socket socket) {
   socket_.set_option(tcp::no_delay(true), ignored);
   parser_->reset();
   set_connected(true);
+  last_read_ = std::chrono::steady_clock::now();
   do_read(++session_);
   arm_idle_timer(session_);
 }
 
-// Restarted by every read; when it fires, the connection has been silent for timeout_s.
+// Fires timeout_s after the connection's last read at the earliest: a wake-up that finds a newer
+// read goes back to sleep until timeout_s after that one; one that finds none closes the connection.
 void tcp_source::arm_idle_timer(uint64_t session) {
   if (timeout_ <= 0.0) return;
-  idle_timer_.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-      std::chrono::duration<double>(timeout_)));
-  idle_timer_.async_wait([this, session](boost::system::error_code ec) {
+  const auto timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(timeout_));
+  idle_timer_.expires_at(last_read_ + timeout);
+  idle_timer_.async_wait([this, session, timeout](boost::system::error_code ec) {
     if (ec || session != session_) return;
+    if (std::chrono::steady_clock::now() - last_read_ < timeout) return arm_idle_timer(session);
     host().warn("no data from the sensor for " + std::to_string(timeout_) + " s; closing the connection");
     end_session(session);
     host().count("timeouts");  // after the close, so whoever sees the count sees it disconnected
@@ -138,8 +142,10 @@ void tcp_source::do_read(uint64_t session) {
   socket_.async_read_some(asio::buffer(buffer_),
                           [this, session](boost::system::error_code ec, std::size_t n) {
                             if (session != session_) return;  // a replaced connection
-                            if (n > 0)
+                            if (n > 0) {
+                              last_read_ = std::chrono::steady_clock::now();
                               parser_->feed(std::string_view(buffer_.data(), n), host().now(), *this);
+                            }
                             if (ec) return end_session(session);
                             do_read(session);
                           });

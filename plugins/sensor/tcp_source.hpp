@@ -9,6 +9,7 @@
 
 #include <array>
 #include <atomic>
+#include <chrono>
 #include <memory>
 
 namespace marionette::sensor {
@@ -65,6 +66,9 @@ class tcp_source final : public source_stage {
   boost::asio::ip::tcp::socket socket_;
   boost::asio::steady_timer timer_;       // reconnect backoff
   boost::asio::steady_timer idle_timer_;  // closes a silent connection (a board that lost Wi-Fi)
+  // When the current connection last delivered bytes. The idle timer checks it when it fires
+  // instead of being re-armed by every read, which would cancel and queue a wait per read.
+  std::chrono::steady_clock::time_point last_read_;
   uint64_t session_ = 0;  // bumped per connection, so stale handlers of a replaced one are ignored
   std::unique_ptr<sample_parser> parser_;
   std::array<char, 4096> buffer_{};

@@ -13,7 +13,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <string>
+#include <thread>
 
 namespace marionette::sensor {
 namespace {
@@ -152,6 +154,27 @@ TEST(SensorTcp, SilentConnectionIsClosedAfterTheTimeout) {
   boost::system::error_code ec;
   client.read_some(asio::buffer(&byte, 1), ec);  // the stage closed its end
   EXPECT_EQ(ec, asio::error::eof);
+}
+
+// A sensor that keeps sending for many times timeout_s stays connected: the timeout counts from
+// the last bytes received, not from the connection's start.
+TEST(SensorTcp, StreamingConnectionOutlivesTheTimeout) {
+  test_host host;
+  stage_handle stage(host, "sensor.tcp", {{"listen", "127.0.0.1:0"}, {"timeout_s", 0.5}});
+  ASSERT_EQ(stage.start(), MAR_OK) << stage.error().message;
+  asio::io_context io;
+  tcp::socket client = connect_to(io, stage.object<tcp_source>().local_port());
+  constexpr int lines = 40;
+  for (int i = 1; i <= lines; ++i) {  // 2 s of data, a line every 50 ms
+    asio::write(client, asio::buffer(csv_lines(i, 1)));
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == lines; }));
+  EXPECT_EQ(host.counter("timeouts"), 0u);
+  EXPECT_EQ(host.counter("connections"), 1u);
+  EXPECT_EQ(host.gauge("connected"), 1.0);
+  // Once the sensor falls silent, the timeout still closes the connection.
+  ASSERT_TRUE(host.wait_for([&] { return host.counter("timeouts") == 1 && host.gauge("connected") == 0.0; }));
 }
 
 TEST(SensorTcp, BadParamsNameTheField) {

@@ -12,7 +12,13 @@ const copies = [
   ['node_modules/three/build/three.module.js', 'three/three.module.js'],
   ['node_modules/three/build/three.core.js', 'three/three.core.js'],
   ['node_modules/three/examples/jsm/controls/OrbitControls.js', 'three/addons/controls/OrbitControls.js'],
+  ['node_modules/three/examples/jsm/loaders/GLTFLoader.js', 'three/addons/loaders/GLTFLoader.js'],
+  ['node_modules/three/examples/jsm/loaders/BVHLoader.js', 'three/addons/loaders/BVHLoader.js'],
+  ['node_modules/three/examples/jsm/utils/BufferGeometryUtils.js', 'three/addons/utils/BufferGeometryUtils.js'],
+  ['node_modules/three/examples/jsm/utils/SkeletonUtils.js', 'three/addons/utils/SkeletonUtils.js'],
   ['node_modules/three/LICENSE', 'three/LICENSE'],
+  ['node_modules/@pixiv/three-vrm/lib/three-vrm.module.js', 'three-vrm/three-vrm.module.js'],
+  ['node_modules/@pixiv/three-vrm/LICENSE', 'three-vrm/LICENSE'],
   ['data/demo/templates.json', 'demo/templates.json'],
   ['data/demo/mappings.json', 'demo/mappings.json'],
 ];

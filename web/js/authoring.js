@@ -1,6 +1,7 @@
-// Authoring panels over REST: templates (list, record, rename, delete), mappings (create, edit,
-// delete, with joint groups picked on a body diagram) and the clip library (list, upload,
-// delete). Every API error is shown to the user. Main thread only.
+// Authoring panels over REST: templates (list, record, their examples against the threshold,
+// rename, delete), mappings (create, edit, delete, with joint groups picked on a body diagram)
+// and the clip library (list, preview, upload, delete). Every API error is shown to the user.
+// Main thread only.
 import { api, guarded, show_error } from './api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -23,12 +24,15 @@ function cells(tr, values) {
 }
 
 export class authoring {
-  constructor() {
+  // preview(clip name): plays a clip on the avatar
+  constructor({ preview } = {}) {
+    this.preview_ = preview || (() => {});
     this.templates = [];
     this.mappings = [];
     this.clips = [];
     this.groups = {};
     this.editing_ = null;  // id of the mapping in the form, or null for a new one
+    this.open_ = new Set();  // templates whose examples are shown
   }
 
   async init() {
@@ -42,6 +46,7 @@ export class authoring {
     for (const part of document.querySelectorAll('#body-diagram [data-group]'))
       part.addEventListener('click', () => this.toggle_group_(part.dataset.group));
     $('clip-upload').addEventListener('click', () => this.upload_clip_());
+    $('map-clip-preview').addEventListener('click', () => this.preview_($('map-clip').value));
     await guarded('skeleton', async () => {
       const s = await api('GET', '/api/skeleton');
       this.groups = s.groups || {};
@@ -69,14 +74,69 @@ export class authoring {
         const tr = document.createElement('tr');
         tr.dataset.name = t.name;
         const actions = document.createElement('span');
-        actions.append(button('Rename', () => this.rename_template_(t.name)), ' ',
+        const toggle = button(this.open_.has(t.name) ? 'Hide examples' : 'Examples', () => this.toggle_examples_(t.name));
+        toggle.setAttribute('aria-expanded', String(this.open_.has(t.name)));
+        actions.append(toggle, ' ', button('Rename', () => this.rename_template_(t.name)), ' ',
                        button('Delete', () => this.delete_template_(t.name)));
         cells(tr, [t.name, String(t.example_count), Number.isFinite(t.threshold) ? t.threshold.toFixed(2) : '–', actions]);
         body.append(tr);
+        if (this.open_.has(t.name)) body.append(this.examples_row_(t));
       }
       const list = $('map-gesture-list');
       list.replaceChildren(...this.templates.map((t) => new Option(t.name, t.name)));
     });
+  }
+
+  toggle_examples_(name) {
+    if (this.open_.has(name)) this.open_.delete(name); else this.open_.add(name);
+    return this.refresh_templates();
+  }
+
+  // A row under a template listing its examples: which one is the template, and each other
+  // example's distance to it against the class's threshold (what the recognizer learned).
+  examples_row_(t) {
+    const tr = document.createElement('tr');
+    tr.className = 'examples';
+    tr.dataset.examplesOf = t.name;
+    const td = document.createElement('td');
+    td.colSpan = 4;
+    const list = document.createElement('ol');
+    list.className = 'example-list';
+    list.setAttribute('aria-label', `examples of ${t.name}`);
+    // training_distances has one entry per example, but none for a class's single template
+    const distances = [...(t.training_distances || [])];
+    const single = (t.templates || []).length === 1 ? t.templates[0] : null;
+    const scale = Math.max(t.threshold || 0, ...distances) * 1.1 || 1;
+    for (const id of t.examples || []) {
+      const li = document.createElement('li');
+      li.dataset.example = id;
+      const is_template = (t.templates || []).includes(id);
+      const d = id === single ? null : distances.shift();
+      const label = document.createElement('span');
+      label.textContent = is_template ? `${id} (template)` : id;
+      li.append(label);
+      if (d != null) {
+        const bar = document.createElement('span');
+        bar.className = `bar ${d <= t.threshold ? 'within' : 'beyond'}`;
+        bar.style.width = `${Math.round((d / scale) * 100)}%`;
+        const track = document.createElement('span');
+        track.className = 'track';
+        const mark = document.createElement('span');
+        mark.className = 'threshold';
+        mark.style.left = `${Math.round(((t.threshold || 0) / scale) * 100)}%`;
+        track.append(bar, mark);
+        const value = document.createElement('span');
+        value.textContent = `distance ${d.toFixed(2)} ${d <= t.threshold ? '≤' : '>'} ${Number(t.threshold).toFixed(2)}`;
+        li.append(track, value);
+      }
+      list.append(li);
+    }
+    const rule = document.createElement('p');
+    rule.className = 'hint';
+    rule.textContent = `threshold ${Number.isFinite(t.threshold) ? t.threshold.toFixed(2) : '–'} (rule: ${t.threshold_rule}); bars: each example's distance to the nearest template`;
+    td.append(list, rule);
+    tr.append(td);
+    return tr;
   }
 
   async record_() {
@@ -96,7 +156,11 @@ export class authoring {
     const poll = async () => {
       await this.refresh_templates();
       const now = (this.templates.find((t) => t.name === name) || { example_count: 0 }).example_count;
-      if (now > before) { $('tpl-recording-state').textContent = `“${name}” has ${now} example(s)`; return; }
+      if (now > before) {
+        $('tpl-recording-state').textContent = `“${name}” has ${now} example(s)`;
+        if (!this.open_.has(name)) await this.toggle_examples_(name);  // show what was learned
+        return;
+      }
       if (Date.now() - started < 60000) setTimeout(poll, 700);
     };
     setTimeout(poll, 700);
@@ -232,8 +296,10 @@ export class authoring {
       for (const c of this.clips) {
         const tr = document.createElement('tr');
         tr.dataset.name = c.name;
-        cells(tr, [c.name, c.origin, c.profile, String(c.frames), `${c.duration.toFixed(1)} s`,
-                   c.origin === 'uploaded' ? button('Delete', () => this.delete_clip_(c.name)) : '']);
+        const actions = document.createElement('span');
+        actions.append(button('Preview', () => this.preview_(c.name)));
+        if (c.origin === 'uploaded') actions.append(' ', button('Delete', () => this.delete_clip_(c.name)));
+        cells(tr, [c.name, c.origin, c.profile, String(c.frames), `${c.duration.toFixed(1)} s`, actions]);
         body.append(tr);
       }
       const select = $('map-clip');

@@ -22,6 +22,7 @@ export class avatar {
     this.scene_ = scene;
     this.root_ = null;
     this.bones = new Map();
+    this.visible_ = true;
     this.segments_ = cheap ? 8 : 14;
     const material = (color) => (cheap ? new THREE.MeshLambertMaterial({ color }) : new THREE.MeshStandardMaterial({ color, roughness: 0.55 }));
     this.material_ = material(0x6f8fc9);
@@ -38,6 +39,7 @@ export class avatar {
     this.bones.clear();
     this.root_ = new THREE.Group();
     this.root_.name = 'avatar';
+    this.root_.visible = this.visible_;
     const parent_name = (b) => (typeof b.parent === 'number' ? (b.parent >= 0 ? bones[b.parent].name : null) : b.parent);
     const children = new Map();
     for (const b of bones) {
@@ -92,6 +94,12 @@ export class avatar {
     }
     mesh.castShadow = true;
     node.add(mesh);
+  }
+
+  // Hidden while the user's own avatar stands in for it; poses still apply, so it is ready again.
+  set_visible(visible) {
+    this.visible_ = visible;
+    if (this.root_) this.root_.visible = visible;
   }
 
   // frame: {q: {bone: THREE.Quaternion}, root: THREE.Vector3 | null}

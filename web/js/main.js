@@ -6,6 +6,8 @@ import { api, guarded, show_error } from './api.js';
 import { stream_connection } from './connection.js';
 import { pose_buffer } from './pose_buffer.js';
 import { avatar } from './avatar.js';
+import { load_vrm } from './vrm_avatar.js';
+import { clip_preview } from './clip_preview.js';
 import { motion_plots } from './plots.js';
 import { gesture_panel } from './gesture_panel.js';
 import { authoring } from './authoring.js';
@@ -25,6 +27,15 @@ const state = {
   render_ms: 0,      // smoothed time of one scene render (CPU side), ms
   plot_ms: 0,        // smoothed time of drawing the plots, ms
   frame_ms: 0,       // the page's own work in the last animation frame (pose, render, plots), ms
+  avatar: 'built-in', // or 'vrm:<file name>' once the user loaded their own
+  vrm_bones: 0,      // how many of the skeleton's bones the loaded VRM has
+  preview: null,     // {clip, t, duration} while a clip plays in place of the live poses
+  // Local rotation [x, y, z, w] of a bone of the built-in avatar ('built-in') or of the loaded
+  // VRM's own (raw) bone ('vrm'), for tests and scripts.
+  bone_rotation: (name, which = 'built-in') => {
+    const node = which === 'vrm' ? custom && custom.vrm.humanoid.getRawBoneNode(name) : body.bones.get(name);
+    return node ? node.quaternion.toArray() : null;
+  },
 };
 window.marionette = state;
 
@@ -60,6 +71,7 @@ const grid = new THREE.GridHelper(10, 20, 0x7a8698, 0xa9b3c2);
 grid.position.y = 0.001;
 scene.add(grid);
 const body = new avatar(scene, { cheap: low_quality });
+let custom = null;  // the user's VRM avatar, when loaded
 const poses = new pose_buffer();
 
 function resize() {
@@ -74,7 +86,22 @@ function resize() {
 // --- live panels -----------------------------------------------------------------------------
 const plots = new motion_plots($('plot-accel'), $('plot-gyro'));
 const gestures = new gesture_panel($('gesture-log'), $('candidates'), $('last-gesture'));
-const author = new authoring();
+const previewer = new clip_preview();
+const author = new authoring({ preview: (name) => preview_clip(name) });
+
+// Plays a clip on the avatar until stopped; the live poses keep arriving underneath.
+async function preview_clip(name) {
+  if (!name) { show_error('preview', 'choose a clip first'); return; }
+  const ok = await guarded('preview', async () => { await previewer.play(name); return true; });
+  if (!ok) return;
+  $('preview-clip').textContent = name;
+  $('preview-state').hidden = false;
+}
+$('preview-stop').addEventListener('click', () => {
+  previewer.stop();
+  state.preview = null;
+  $('preview-state').hidden = true;
+});
 let highlight_until = 0;
 
 function on_gesture(e) {
@@ -94,6 +121,7 @@ function on_message(m) {
     case 'skeleton':
       state.skeleton = m;
       body.build(m.bones || []);
+      if (custom) custom.set_skeleton(m.bones);
       poses.clear();
       plots.reset();
       break;
@@ -141,6 +169,30 @@ for (const tab of document.querySelectorAll('#tabs button')) {
 $('plots-on').addEventListener('change', () => {
   for (const c of document.querySelectorAll('.plot')) c.style.display = $('plots-on').checked ? '' : 'none';
 });
+// --- the user's own VRM avatar ----------------------------------------------------------------
+async function use_vrm(file) {
+  const loaded = await guarded('avatar', async () => load_vrm(await file.arrayBuffer(), file.name));
+  if (!loaded) return;
+  if (custom) custom.dispose(scene);
+  custom = loaded;
+  if (state.skeleton) custom.set_skeleton(state.skeleton.bones);
+  scene.add(custom.vrm.scene);
+  body.set_visible(false);
+  const names = ((state.skeleton && state.skeleton.bones) || []).map((b) => b.name);
+  state.vrm_bones = custom.bones_found(names).length;
+  state.avatar = `vrm:${file.name}`;
+  $('vrm-state').textContent = `${file.name}: ${state.vrm_bones} of ${names.length} bones driven`;
+}
+$('vrm-file').addEventListener('change', () => { const f = $('vrm-file').files[0]; if (f) use_vrm(f); });
+$('vrm-reset').addEventListener('click', () => {
+  if (custom) custom.dispose(scene);
+  custom = null;
+  body.set_visible(true);
+  Object.assign(state, { avatar: 'built-in', vrm_bones: 0 });
+  $('vrm-file').value = '';
+  $('vrm-state').textContent = 'built-in avatar';
+});
+
 $('demo-seed').addEventListener('click', async () => {
   const done = await guarded('demo', () => seed_demo({ force: true }));
   if (done !== undefined) await Promise.all([author.refresh_templates(), author.refresh_mappings()]);
@@ -169,13 +221,19 @@ async function refresh_all() {
 }
 
 // --- animation loop --------------------------------------------------------------------------
-let fps_frames = 0, fps_since = performance.now();
+let fps_frames = 0, fps_since = performance.now(), last_now = 0;
 function animate(now) {
   requestAnimationFrame(animate);
   const begin = performance.now();
   resize();
-  const pose = poses.sample(now / 1000);
+  const pose = previewer.active ? previewer.sample(now / 1000) : poses.sample(now / 1000);
+  state.preview = previewer.active ? { clip: previewer.clip, t: previewer.t, duration: previewer.duration } : null;
   if (pose) body.apply(pose);
+  if (custom) {
+    if (pose) custom.apply(pose);
+    custom.update(Math.min((now - (last_now || now)) / 1000, 0.1));
+  }
+  last_now = now;
   if (highlight_until && now > highlight_until) { body.highlight([]); highlight_until = 0; }
   controls.update();
   const t0 = performance.now();

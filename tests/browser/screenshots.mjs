@@ -3,6 +3,7 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
+import { make_test_vrm } from './test_vrm.mjs';
 
 const base = process.env.MARIONETTE_URL;
 const out = process.argv[2] || 'docs/screenshots';
@@ -33,10 +34,26 @@ const tab = async (name, file, prepare) => {
   await page.waitForTimeout(400);
   await save(file);
 };
-await tab('templates', 'templates');
+await tab('templates', 'templates', async () => {
+  await page.click('#tpl-table tr[data-name="digit0"] button:has-text("Examples")');
+  await page.waitForSelector('#tpl-table tr[data-examples-of="digit0"]');
+});
 await tab('mappings', 'mappings', async () => {
   await page.click('#map-table tr[data-id="digit4-kick-wild"] button:has-text("Edit")');
 });
-await tab('clips', 'clips');
+await tab('clips', 'clips', async () => {
+  await page.click('#clip-table tr[data-name="kick"] button:has-text("Preview")');
+  await page.waitForFunction(() => window.marionette.preview && window.marionette.preview.t > 1.2);
+});
+await page.click('#preview-stop');
 await tab('connect', 'connect-a-sensor');
+// a VRM model (the tests' generated one) in place of the built-in avatar
+const skeleton = await (await fetch(`${base}/api/skeleton`)).json();
+const vrm = path.join(path.dirname(process.env.MARIONETTE_PROFILE_DIR), 'robot.vrm');
+fs.writeFileSync(vrm, make_test_vrm(skeleton.bones));
+await tab('live', 'vrm-avatar', async () => {
+  await page.setInputFiles('#vrm-file', vrm);
+  await page.waitForFunction(() => window.marionette.avatar.startsWith('vrm:'));
+  await page.waitForTimeout(1500);
+});
 await context.close();

@@ -10,7 +10,8 @@ pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 add_library(marionette_sinks_formats STATIC
   osc.cpp
   vmc_frame.cpp
-  pose_json.cpp)
+  pose_json.cpp
+  stream_json.cpp)
 add_library(marionette::sinks_formats ALIAS marionette_sinks_formats)
 # Headers are included as "sinks/<name>.hpp".
 target_include_directories(marionette_sinks_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
@@ -26,6 +27,7 @@ add_library(marionette_sinks_core STATIC
   pose_recording.cpp
   pose_bvh.cpp
   recorder_sink.cpp
+  pose_replay_source.cpp
   plugin.cpp)
 add_library(marionette::sinks_core ALIAS marionette_sinks_core)
 target_link_libraries(marionette_sinks_core PUBLIC

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <iterator>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 namespace marionette::sinks {
@@ -34,14 +35,18 @@ void pose_recording::add(const mar_pose_frame& f) {
 }
 
 std::string to_ndjson(const pose_recording& rec) {
+  std::string out;
+  const bool skeleton_line = !rec.bones.empty() || !rec.frames.empty() || rec.lines.empty();
   json bones = json::array();
   for (const auto& b : rec.bones) bones.push_back({{"name", b.name}, {"parent", b.parent}, {"rest", b.rest}});
-  std::string out = json{{"type", "skeleton"},
-                         {"bones", std::move(bones)},
-                         {"quaternion_order", "xyzw"},
-                         {"frame", "right-handed, +Y up, metres, facing +Z"}}
-                        .dump(-1, ' ', false, json::error_handler_t::replace);
-  out += '\n';
+  if (skeleton_line) {
+    out = json{{"type", "skeleton"},
+               {"bones", std::move(bones)},
+               {"quaternion_order", "xyzw"},
+               {"frame", "right-handed, +Y up, metres, facing +Z"}}
+              .dump(-1, ' ', false, json::error_handler_t::replace);
+    out += '\n';
+  }
   // Pose lines are formatted directly (a JSON object per frame costs ten times more): fmt's "{}"
   // prints the shortest text that reads back to the same double. JSON has no NaN: null.
   std::vector<std::string> keys;
@@ -54,7 +59,16 @@ std::string to_ndjson(const pose_recording& rec) {
     else
       buf.append(std::string_view("null"));
   };
-  for (const auto& f : rec.frames) {
+  size_t next_line = 0;
+  const auto lines_before = [&](size_t frame) {
+    for (; next_line < rec.lines.size() && rec.lines[next_line].before_frame <= frame; ++next_line) {
+      out += rec.lines[next_line].text;
+      out += '\n';
+    }
+  };
+  for (size_t index = 0; index < rec.frames.size(); ++index) {
+    lines_before(index);
+    const recorded_frame& f = rec.frames[index];
     buf.clear();
     fmt::format_to(std::back_inserter(buf), R"({{"type":"pose","seq":{},"t":)", f.seq);
     number(f.t);
@@ -76,6 +90,7 @@ std::string to_ndjson(const pose_recording& rec) {
     buf.append(std::string_view("}}\n"));
     out.append(buf.data(), buf.size());
   }
+  lines_before(std::numeric_limits<size_t>::max());  // the lines after the last frame
   return out;
 }
 
@@ -94,7 +109,7 @@ std::array<double, 3> read_vec3(const json& j, int line, const char* what) {
 
 }  // namespace
 
-pose_recording parse_ndjson(std::string_view text) {
+pose_recording parse_ndjson(std::string_view text, bool require_skeleton) {
   pose_recording rec;
   bool have_skeleton = false;
   int line_no = 0;
@@ -145,9 +160,11 @@ pose_recording parse_ndjson(std::string_view text) {
                           (*it)[2].get<double>()};
       }
       rec.frames.push_back(std::move(f));
+    } else {
+      rec.lines.push_back({rec.frames.size(), std::string(line)});
     }
   }
-  if (!have_skeleton) throw recording_error(line_no, "no skeleton line");
+  if (!have_skeleton && require_skeleton) throw recording_error(line_no, "no skeleton line");
   return rec;
 }
 

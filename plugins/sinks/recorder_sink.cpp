@@ -1,11 +1,16 @@
 #include "sinks/recorder_sink.hpp"
 
+#include "sinks/pose_json.hpp"
+#include "sinks/stream_json.hpp"
+
 #include <marionette/atomic_file.hpp>
 
 #include <algorithm>
 #include <cctype>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
+#include <utility>
 
 namespace marionette::sinks {
 
@@ -21,6 +26,13 @@ recorder_sink::recorder_sink(sdk::host_ref host, const json& params)
   if (dir_.empty()) throw sdk::bad_params("dir: no folder given and the host offers no data folder");
   if (!record_at_start_.empty() && !valid_name(record_at_start_))
     throw sdk::bad_params("record: a name is 1 to 64 letters, digits, '_' or '-'");
+  if (params.contains("topics")) {
+    try {
+      default_topics_ = topics_mask(params["topics"]);
+    } catch (const std::invalid_argument& e) {
+      throw sdk::bad_params(std::string("topics: ") + e.what());
+    }
+  }
   bvh_.fps = params.value("bvh_fps", 60.0);
   if (params.contains("bone_names"))
     for (const auto& [from, to] : params["bone_names"].items()) bvh_.bone_names[from] = to.get<std::string>();
@@ -37,9 +49,17 @@ recorder_sink::recorder_sink(sdk::host_ref host, const json& params)
         const std::string name = body["name"].get<std::string>();
         if (!valid_name(name))
           throw sdk::http_error(422, "invalid recording name", "1 to 64 letters, digits, '_' or '-'");
+        uint32_t topics = default_topics_;
+        if (body.contains("topics")) {
+          try {
+            topics = topics_mask(body["topics"]);
+          } catch (const std::invalid_argument& e) {
+            throw sdk::http_error(422, "invalid topics", e.what());
+          }
+        }
         if (name_) throw sdk::http_error(409, "already recording", *name_);
-        begin(name);
-        return sdk::http_response::json({{"recording", name}}, 201);
+        begin(name, topics);
+        return sdk::http_response::json({{"recording", name}, {"topics", topics_json(topics)}}, 201);
       },
       "application/json");
   r.add("POST", "/api/recordings/poses/stop", true, [this](const sdk::http_request&) {
@@ -57,13 +77,49 @@ bool recorder_sink::valid_name(std::string_view name) {
   return true;
 }
 
-void recorder_sink::start() {
-  fs::create_directories(dir_);
-  if (!record_at_start_.empty()) begin(record_at_start_);
+// The /ws topic names, in the order topics_json lists them.
+namespace {
+constexpr std::pair<const char*, mar_message_type> recorder_topic_names[] = {
+    {"pose", MAR_MSG_POSE}, {"gesture", MAR_MSG_GESTURE}, {"motion", MAR_MSG_MOTION}, {"imu", MAR_MSG_IMU}};
 }
 
-void recorder_sink::begin(const std::string& name) {
+uint32_t recorder_sink::topics_mask(const json& names) {
+  if (!names.is_array() || names.empty())
+    throw std::invalid_argument("expected a list of pose, gesture, motion, imu");
+  uint32_t mask = 0;
+  for (const auto& n : names) {
+    bool known = false;
+    for (const auto& [topic, type] : recorder_topic_names)
+      if (n.is_string() && n.get<std::string>() == topic) {
+        mask |= MAR_MASK(type);
+        known = true;
+      }
+    if (!known)
+      throw std::invalid_argument("unknown topic " + n.dump() + " (known: pose, gesture, motion, imu)");
+  }
+  return mask;
+}
+
+json recorder_sink::topics_json(uint32_t mask) {
+  json out = json::array();
+  for (const auto& [topic, type] : recorder_topic_names)
+    if (mask & MAR_MASK(type)) out.push_back(topic);
+  return out;
+}
+
+json recorder_sink::message_counts() const {
+  return {{"pose", current_.frames.size()}, {"gesture", gestures_}, {"motion", motions_}, {"imu", samples_}};
+}
+
+void recorder_sink::start() {
+  fs::create_directories(dir_);
+  if (!record_at_start_.empty()) begin(record_at_start_, default_topics_);
+}
+
+void recorder_sink::begin(const std::string& name, uint32_t topics) {
   name_ = name;
+  topics_ = topics;
+  gestures_ = motions_ = samples_ = 0;
   current_ = {};
   skeleton_ = nullptr;
   dropped_ = 0;
@@ -71,8 +127,36 @@ void recorder_sink::begin(const std::string& name) {
 }
 
 mar_status recorder_sink::process(const mar_message& message) {
-  if (!name_ || message.type != MAR_MSG_POSE) return MAR_OK;
-  const mar_pose_frame& f = *message.as.pose;
+  if (!name_ || !(topics_ & MAR_MASK(message.type))) return MAR_OK;
+  if (current_.frames.size() + current_.lines.size() >= max_frames_) {
+    ++dropped_;
+    host().count("dropped", "max_frames");
+    return MAR_OK;
+  }
+  if (message.type == MAR_MSG_POSE) return record_pose(*message.as.pose);
+  recorded_line line{current_.frames.size(), {}};
+  switch (message.type) {
+    case MAR_MSG_GESTURE:
+      encode_gesture_json(*message.as.gesture, line.text);
+      ++gestures_;
+      break;
+    case MAR_MSG_MOTION:
+      encode_motion_line(*message.as.motion, line.text);
+      ++motions_;
+      break;
+    case MAR_MSG_IMU:
+      encode_imu_line(*message.as.imu, line.text);
+      ++samples_;
+      break;
+    default:
+      return MAR_OK;
+  }
+  current_.lines.push_back(std::move(line));
+  host().count("recorded");
+  return MAR_OK;
+}
+
+mar_status recorder_sink::record_pose(const mar_pose_frame& f) {
   if (!skeleton_) {
     // The frame's own skeleton, else the synthesizer's (marionette.skeleton/1); looked up here
     // because peer_extension is a pipeline-thread call.
@@ -83,11 +167,6 @@ mar_status recorder_sink::process(const mar_message& message) {
     current_.set_skeleton(*skeleton_);
   } else if (f.skeleton && f.skeleton != skeleton_) {
     host().count("dropped", "other_skeleton");
-    return MAR_OK;
-  }
-  if (current_.frames.size() >= max_frames_) {
-    ++dropped_;
-    host().count("dropped", "max_frames");
     return MAR_OK;
   }
   current_.add(f);
@@ -102,6 +181,8 @@ json recorder_sink::finish() {
   json summary = {
       {"name", name},
       {"frames", current_.frames.size()},
+      {"topics", topics_json(topics_)},
+      {"messages", message_counts()},
       {"dropped", dropped_},
       {"bones", current_.bones.size()},
       {"duration_s", current_.frames.empty() ? 0.0 : current_.frames.back().t - current_.frames.front().t},
@@ -137,7 +218,11 @@ json recorder_sink::list() const {
     saved.push_back(
         {{"name", n}, {"bytes", fs::file_size(file_of(n), ec)}, {"files", {n + ".ndjson", n + ".bvh"}}});
   json recording = nullptr;
-  if (name_) recording = {{"name", *name_}, {"frames", current_.frames.size()}};
+  if (name_)
+    recording = {{"name", *name_},
+                 {"frames", current_.frames.size()},
+                 {"topics", topics_json(topics_)},
+                 {"messages", message_counts()}};
   return {{"recordings", std::move(saved)}, {"recording", std::move(recording)}};
 }
 
@@ -150,12 +235,15 @@ sdk::http_response recorder_sink::serve_file(std::string_view file) const {
                           std::string(file) + " (ask for <name>.ndjson or <name>.bvh)");
   std::ifstream in(file_of(name), std::ios::binary);
   if (!in) throw sdk::http_error(404, "no such recording", name);
-  if (ext == ".bvh" && name == last_name_)
-    return {200, "text/plain; charset=utf-8", to_bvh_text(last_, bvh_)};
-  std::stringstream text;
-  text << in.rdbuf();
-  if (ext == ".ndjson") return {200, "application/x-ndjson", text.str()};
+  if (ext == ".ndjson") {
+    std::stringstream text;
+    text << in.rdbuf();
+    return {200, "application/x-ndjson", text.str()};
+  }
   try {
+    if (name == last_name_) return {200, "text/plain; charset=utf-8", to_bvh_text(last_, bvh_)};
+    std::stringstream text;
+    text << in.rdbuf();
     return {200, "text/plain; charset=utf-8", to_bvh_text(parse_ndjson(text.str()), bvh_)};
   } catch (const std::exception& e) {
     throw sdk::http_error(422, "cannot export the recording as BVH", e.what());

@@ -6,4 +6,5 @@ marionette_add_test(marionette_sinks_tests
     mqtt_test.cpp
     pose_codec_test.cpp
     recorder_test.cpp
+    replay_test.cpp
   LIBS marionette::sinks_core)

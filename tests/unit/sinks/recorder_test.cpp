@@ -1,6 +1,7 @@
 // sink.recorder and its formats: NDJSON reads back exactly, the BVH export read back by the
-// project's own BVH loader gives the recorded rotations and root positions, and the stage saves
-// what it recorded, atomically, when it stops.
+// project's own BVH loader gives the recorded rotations and root positions, the stage saves
+// what it recorded, atomically, when it stops, and a recording holds the chosen streams (samples,
+// motion, gestures, poses) in the order they came.
 #include "sinks/pose_bvh.hpp"
 #include "sinks/pose_recording.hpp"
 #include "sinks/recorder_sink.hpp"
@@ -155,6 +156,123 @@ TEST(RecorderSink, SavesWhatItRecordedWhenItStops) {
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()),
             1);
   std::filesystem::remove_all(dir);
+}
+
+TEST(PoseRecording, OtherLinesKeepTheirPlaceAmongThePoses) {
+  pose_recording rec = moving_recording(2);
+  rec.lines = {{0, R"({"type":"imu","t":2})"},
+               {1, R"({"type":"gesture","event":"start","t":2.01})"},
+               {2, R"({"type":"imu","t":2.02})"}};
+  const std::string text = to_ndjson(rec);
+  const auto types_of = [](const std::string& ndjson) {
+    std::vector<std::string> types;
+    std::istringstream in(ndjson);
+    for (std::string line; std::getline(in, line);) types.push_back(nlohmann::json::parse(line)["type"]);
+    return types;
+  };
+  EXPECT_EQ(types_of(text), (std::vector<std::string>{"skeleton", "imu", "pose", "gesture", "pose", "imu"}));
+  const pose_recording back = parse_ndjson(text);
+  ASSERT_EQ(back.lines.size(), 3u);
+  EXPECT_EQ(back.lines[1].before_frame, 1u);
+  EXPECT_EQ(back.lines[2].text, rec.lines[2].text);
+  EXPECT_EQ(types_of(to_ndjson(back)), types_of(text));
+  // Gestures alone: no skeleton line, and read back only when a skeleton is not required.
+  pose_recording gestures;
+  gestures.lines = {{0, R"({"type":"gesture","event":"end","t":1})"}};
+  EXPECT_EQ(to_ndjson(gestures), "{\"type\":\"gesture\",\"event\":\"end\",\"t\":1}\n");
+  EXPECT_THROW(parse_ndjson(to_ndjson(gestures)), recording_error);
+  EXPECT_EQ(parse_ndjson(to_ndjson(gestures), false).lines.size(), 1u);
+}
+
+TEST(RecorderSink, RecordsTheChosenStreamsInArrivalOrder) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("marionette-recorder-topics-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  test_host host;
+  mar_imu_sample imu{};
+  imu.t = 0.1;
+  imu.seq = 7;
+  imu.gyro[0] = 0.1 + 1e-12;  // full precision survives
+  imu.accel[2] = 9.81;
+  imu.mag[0] = imu.mag[1] = imu.mag[2] = std::nan("");
+  imu.temperature = std::nan("");
+  imu.buttons = 1;
+  mar_motion_sample motion{};
+  motion.t = 0.1;
+  motion.q[0] = 1.0;
+  motion.imu = imu;
+  motion.flags = MAR_MOTION_REST;
+  mar_gesture_event gesture{};
+  gesture.t = 0.2;
+  gesture.kind = MAR_GESTURE_RECOGNIZED;
+  gesture.name = "punch";
+  gesture.distance = 0.25;
+  const auto message = [](mar_message_type type, const void* data) {
+    mar_message m{};
+    m.type = type;
+    m.as.any = data;
+    return m;
+  };
+  {
+    stage_handle stage(
+        host, "sink.recorder",
+        {{"dir", dir.string()}, {"record", "all"}, {"topics", {"imu", "motion", "gesture", "pose"}}});
+    ASSERT_TRUE(stage.created()) << stage.error().message;
+    ASSERT_EQ(stage.start(), MAR_OK) << stage.error().message;
+    ASSERT_EQ(stage.process(message(MAR_MSG_IMU, &imu)), MAR_OK);
+    ASSERT_EQ(stage.process(message(MAR_MSG_MOTION, &motion)), MAR_OK);
+    const test_pose pose(1, 0.1);
+    ASSERT_EQ(stage.process(pose.frame), MAR_OK);
+    ASSERT_EQ(stage.process(gesture), MAR_OK);
+    EXPECT_EQ(host.counter("recorded"), 4u);
+  }
+  std::ifstream in(dir / "all.ndjson");
+  std::vector<nlohmann::json> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(lines.size(), 5u);
+  EXPECT_EQ(lines[0]["type"], "skeleton");
+  EXPECT_EQ(lines[1]["type"], "imu");
+  EXPECT_EQ(lines[1]["seq"], 7);
+  EXPECT_EQ(lines[1]["gyro"][0].get<double>(), 0.1 + 1e-12);
+  EXPECT_TRUE(lines[1]["mag"][0].is_null());
+  EXPECT_EQ(lines[1]["buttons"], 1);
+  EXPECT_EQ(lines[2]["type"], "motion");
+  EXPECT_EQ(lines[2]["q"], nlohmann::json({0.0, 0.0, 0.0, 1.0}));
+  EXPECT_EQ(lines[2]["rest"], true);
+  EXPECT_EQ(lines[3]["type"], "pose");
+  EXPECT_EQ(lines[4]["type"], "gesture");
+  EXPECT_EQ(lines[4]["event"], "recognized");
+  EXPECT_EQ(lines[4]["name"], "punch");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RecorderSink, RecordsOnlyPosesByDefaultAndRefusesAnUnknownTopic) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("marionette-recorder-default-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  test_host host;
+  {
+    stage_handle stage(host, "sink.recorder", {{"dir", dir.string()}, {"record", "poses"}});
+    ASSERT_TRUE(stage.created()) << stage.error().message;
+    ASSERT_EQ(stage.start(), MAR_OK);
+    mar_imu_sample imu{};
+    mar_message m{};
+    m.type = MAR_MSG_IMU;
+    m.as.imu = &imu;
+    ASSERT_EQ(stage.process(m), MAR_OK);
+    ASSERT_EQ(stage.process(test_pose(1, 0.1).frame), MAR_OK);
+  }
+  std::ifstream in(dir / "poses.ndjson");
+  std::stringstream text;
+  text << in.rdbuf();
+  const pose_recording rec = parse_ndjson(text.str());
+  EXPECT_EQ(rec.frames.size(), 1u);
+  EXPECT_TRUE(rec.lines.empty());
+  std::filesystem::remove_all(dir);
+
+  stage_handle bad(host, "sink.recorder", {{"dir", "/tmp"}, {"topics", {"pose", "audio"}}});
+  EXPECT_FALSE(bad.created());
+  EXPECT_STREQ(bad.error().message, "topics: unknown topic \"audio\" (known: pose, gesture, motion, imu)");
 }
 
 TEST(RecorderSink, RefusesABadNameAtStart) {

@@ -27,6 +27,13 @@ test_host::test_host(std::string pipeline) : pipeline_(std::move(pipeline)) {
     test_host* t = self(h);
     std::lock_guard lock(t->mutex_);
     if (m->type == MAR_MSG_IMU) t->samples_.push_back(*m->as.imu);
+    if (m->type == MAR_MSG_POSE) {
+      const mar_pose_frame& f = *m->as.pose;
+      emitted_pose p{f.seq, f.t, {f.root[0], f.root[1], f.root[2]}, {}, f.skeleton, h->now(h)};
+      for (uint32_t i = 0; i < f.bone_count; ++i)
+        p.rotations.push_back({f.rotations[i][0], f.rotations[i][1], f.rotations[i][2], f.rotations[i][3]});
+      t->poses_.push_back(std::move(p));
+    }
     t->changed_.notify_all();
     return MAR_OK;
   };
@@ -54,6 +61,11 @@ test_host::test_host(std::string pipeline) : pipeline_(std::move(pipeline)) {
 std::vector<mar_imu_sample> test_host::samples() const {
   std::lock_guard lock(mutex_);
   return samples_;
+}
+
+std::vector<emitted_pose> test_host::poses() const {
+  std::lock_guard lock(mutex_);
+  return poses_;
 }
 
 uint64_t test_host::counter(const std::string& name, const std::string& reason) const {

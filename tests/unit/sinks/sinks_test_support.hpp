@@ -7,6 +7,7 @@
 
 #include <marionette/sdk.hpp>
 
+#include <array>
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
@@ -20,6 +21,16 @@
 
 namespace marionette::sinks::testing {
 
+// A pose frame the stage emitted, copied, with the host's clock when it was emitted.
+struct emitted_pose {
+  uint64_t seq = 0;
+  double t = 0.0;
+  std::array<double, 3> root{};
+  std::vector<std::array<double, 4>> rotations;  // w x y z
+  const mar_skeleton* skeleton = nullptr;
+  double emitted_at = 0.0;
+};
+
 // A host for one stage. Thread-safe.
 class test_host {
  public:
@@ -27,6 +38,7 @@ class test_host {
   const mar_host* raw() const { return &host_; }
 
   std::vector<mar_imu_sample> samples() const;
+  std::vector<emitted_pose> poses() const;
   uint64_t counter(const std::string& name, const std::string& reason = "") const;
   double gauge(const std::string& name) const;
   // Waits until pred() holds (checked on every host call and every 10 ms) or timeout passes.
@@ -40,6 +52,7 @@ class test_host {
   mutable std::mutex mutex_;
   std::condition_variable changed_;
   std::vector<mar_imu_sample> samples_;
+  std::vector<emitted_pose> poses_;
   std::map<std::string, uint64_t> counters_;
   std::map<std::string, double> gauges_;
 };

@@ -223,9 +223,8 @@ void ica_stage::add_routes() {
     nlohmann::json bones = nlohmann::json::array();
     for (const bone_info& b : avatar_bones())
       bones.push_back(
-          {{"name", b.name},
-           {"parent", b.parent < 0 ? nlohmann::json(nullptr) : nlohmann::json(avatar_bones()[b.parent].name)},
-           {"rest", {b.rest.x(), b.rest.y(), b.rest.z()}}});
+          // parent as an index (-1 for the root), as in the /ws skeleton message
+          {{"name", b.name}, {"parent", b.parent}, {"rest", {b.rest.x(), b.rest.y(), b.rest.z()}}});
     nlohmann::json groups = nlohmann::json::object();
     for (const auto& [name, members] : joint_groups()) {
       nlohmann::json list = nlohmann::json::array();

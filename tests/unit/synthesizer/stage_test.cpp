@@ -234,6 +234,9 @@ TEST_F(SynthesizerStage, DescriptorSkeletonAndClipsFromTheFolder) {
   const auto skeleton = nlohmann::json::parse(call("GET", "/api/skeleton").body);
   EXPECT_EQ(skeleton["bones"].size(), size_t(bone_count));
   EXPECT_EQ(skeleton["groups"]["rightLeg"][0], "rightUpperLeg");
+  // parents by index, as in the /ws skeleton message
+  EXPECT_EQ(skeleton["bones"][0]["parent"], -1);
+  EXPECT_EQ(skeleton["bones"][left_upper_arm]["parent"], chest);
 }
 
 TEST_F(SynthesizerStage, ClipsOverRestArePersisted) {

@@ -83,13 +83,16 @@ Eigen::MatrixXd fastica_start_matrix(int k, std::uint64_t seed) {
 namespace {
 
 // One parallel fixed-point step with G = log cosh: w+ = E{z g(w^T z)} - E{g'(w^T z)} w.
-Eigen::MatrixXd fixed_point_step(const Eigen::MatrixXd& w, const Eigen::MatrixXd& z, double a) {
-  const double samples = static_cast<double>(z.cols());
-  Eigen::ArrayXXd u = (w * z).array() * a;
-  // tanh(u) = 1 - 2 / (exp(2u) + 1), vectorised through Eigen's exp; |u| clamped to avoid inf.
-  const Eigen::ArrayXXd g = 1.0 - 2.0 / ((2.0 * u.cwiseMax(-300.0).cwiseMin(300.0)).exp() + 1.0);
-  const Eigen::VectorXd g_prime_mean = (a * (1.0 - g.square())).rowwise().mean().matrix();
-  return (g.matrix() * z.transpose()) / samples - g_prime_mean.asDiagonal() * w;
+// The k x T products and the nonlinearity, which are nearly all of a fit's time, run in single
+// precision, where Eigen vectorises tanh and packs twice the lanes: the iteration only has to land
+// within the tolerance (1e-4) of its fixed point, far above float rounding over T samples. The
+// decorrelation, the convergence test and the final sources stay in double.
+Eigen::MatrixXd fixed_point_step(const Eigen::MatrixXd& w, const Eigen::MatrixXf& z, float a) {
+  const float samples = static_cast<float>(z.cols());
+  const Eigen::ArrayXXf g = ((w.cast<float>() * z).array() * a).tanh();
+  const Eigen::VectorXd g_prime_mean = (a * (1.0f - g.square())).rowwise().mean().matrix().cast<double>();
+  const Eigen::MatrixXd gz = ((g.matrix() * z.transpose()) / samples).cast<double>();
+  return gz - g_prime_mean.asDiagonal() * w;
 }
 
 // Sorts components by mixing-column norm (descending) and fixes each column's sign.
@@ -125,9 +128,11 @@ fastica_model fit_fastica(const Eigen::MatrixXd& data, const fastica_settings& s
   m.mean = fastica_centre(data, x);
   const int k = fastica_whiten(x, s, m.whitening, m.dewhitening);
   const Eigen::MatrixXd z = m.whitening * x;
+  const Eigen::MatrixXf z_single = z.cast<float>();
   Eigen::MatrixXd w = fastica_symmetric_decorrelation(fastica_start_matrix(k, s.seed));
   for (m.iterations = 1; m.iterations <= s.max_iterations; ++m.iterations) {
-    const Eigen::MatrixXd next = fastica_symmetric_decorrelation(fixed_point_step(w, z, s.alpha));
+    const Eigen::MatrixXd next =
+        fastica_symmetric_decorrelation(fixed_point_step(w, z_single, static_cast<float>(s.alpha)));
     const double change = (1.0 - (next * w.transpose()).diagonal().cwiseAbs().array()).abs().maxCoeff();
     w = next;
     if (change < s.tolerance) {

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <ostream>
+#include <string>
+
 #include "shared_clips.hpp"
 
 namespace marionette::synthesizer {
@@ -68,6 +71,11 @@ struct metric_case {
   const char* group;
 };
 
+// What gtest prints for a case (otherwise the struct's bytes, pointers included).
+void PrintTo(const metric_case& c, std::ostream* os) {
+  *os << c.clip << " with " << c.style << " at alpha " << c.alpha << " on " << c.group;
+}
+
 class SynthesizerStyleMetrics : public ::testing::TestWithParam<metric_case> {};
 
 TEST_P(SynthesizerStyleMetrics, LimitsBonesJerkAndFootSliding) {
@@ -100,7 +108,12 @@ INSTANTIATE_TEST_SUITE_P(
                       metric_case{"walk_happy_002", "walk_angry_001", 0.0, "rightLeg"},
                       metric_case{"walk_normal_001", "walk_tired_002", 0.25, "leftLeg"},
                       metric_case{"punch_normal_001", "kick_normal_001", 0.75, "rightArm"},
-                      metric_case{"kick_normal_001", "punch_normal_002", 0.25, "torsoHead"}));
+                      metric_case{"kick_normal_001", "punch_normal_002", 0.25, "torsoHead"}),
+    // e.g. kick_normal_001_with_walk_angry_001_at_50_on_rightLeg
+    [](const ::testing::TestParamInfo<metric_case>& info) {
+      return std::string(info.param.clip) + "_with_" + info.param.style + "_at_" +
+             std::to_string(static_cast<int>(info.param.alpha * 100)) + "_on_" + info.param.group;
+    });
 
 TEST(SynthesizerStyle, LimitsWouldBeCrossedWithoutPostProcessing) {
   const avatar_clip& clip = retargeted(bandai("walk_happy_002"));

@@ -7,7 +7,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { make_test_vrm } from './test_vrm.mjs';
-import { open_viewer, wait_streaming } from './page.mjs';
+import { open_viewer, scene_pixels, wait_streaming } from './page.mjs';
 
 const base = process.env.MARIONETTE_URL;
 const rest = async (p) => {
@@ -35,19 +35,12 @@ after(async () => {
   if (work) fs.rmSync(work, { recursive: true, force: true });
 });
 
-// Share of the canvas's pixels in the test model's green (nothing else in the scene is green).
+// Share of the view's pixels in the test model's green (nothing else in the scene is green).
 async function green_share() {
-  const png = await page.locator('#scene').screenshot();
-  return page.evaluate(async (b64) => {
-    const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
-    const c = new OffscreenCanvas(img.width, img.height);
-    const ctx = c.getContext('2d');
-    ctx.drawImage(img, 0, 0);
-    const d = ctx.getImageData(0, 0, img.width, img.height).data;
-    let green = 0;
-    for (let i = 0; i < d.length; i += 4) if (d[i + 1] > d[i] + 40 && d[i + 1] > d[i + 2] + 40) green += 1;
-    return green / (d.length / 4);
-  }, png.toString('base64'));
+  const { data: d } = await scene_pixels(page);
+  let green = 0;
+  for (let i = 0; i < d.length; i += 4) if (d[i + 1] > d[i] + 40 && d[i + 1] > d[i + 2] + 40) green += 1;
+  return green / (d.length / 4);
 }
 
 test('a VRM model loaded from a file is driven by the live poses', async () => {
@@ -66,7 +59,7 @@ test('a VRM model loaded from a file is driven by the live poses', async () => {
   // Between two animation frames every bone of the model holds the rotation the built-in avatar
   // was given from the same pose; and the demo's motion turns some bone away from rest.
   let moved = 0;
-  const deadline = Date.now() + 20000;
+  const deadline = Date.now() + 45000;  // the demo's loop has a mapped gesture every 10 to 15 s
   while (Date.now() < deadline && moved < 5) {
     const r = await page.evaluate((names) => names.map((n) => [window.marionette.bone_rotation(n), window.marionette.bone_rotation(n, 'vrm')]), bones);
     for (const [i, [builtin, vrm]] of r.entries()) {

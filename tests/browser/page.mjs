@@ -6,13 +6,13 @@ import os from 'node:os';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
 
-export async function open_viewer(base, { query = '?quality=low', profile_dir } = {}) {
+export async function open_viewer(base, { query = '?quality=low', profile_dir, viewport = { width: 1280, height: 760 } } = {}) {
   const own_profile = !profile_dir;
   const dir = profile_dir || fs.mkdtempSync(path.join(os.tmpdir(), 'marionette-profile-'));
   const context = await chromium.launchPersistentContext(dir, {
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
     headless: true,
-    viewport: { width: 1280, height: 760 },
+    viewport,
     args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
       '--disable-sync', '--no-first-run'],
   });
@@ -32,4 +32,24 @@ export async function open_viewer(base, { query = '?quality=low', profile_dir } 
 export function wait_streaming(page, timeout = 20000) {
   return page.waitForFunction(() => window.marionette.connected && window.marionette.skeleton && window.marionette.frames > 5,
     null, { timeout });
+}
+
+// The 3D view as the user sees it: a screenshot of the canvas, decoded by the page itself.
+// Returns {width, height, data} with data the RGBA bytes, row by row.
+export async function scene_pixels(page) {
+  const png = await page.locator('#scene').screenshot();
+  const { width, height, url } = await page.evaluate(async (b64) => {
+    const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
+    const c = new OffscreenCanvas(img.width, img.height);
+    const ctx = c.getContext('2d');
+    ctx.drawImage(img, 0, 0);
+    const rgba = ctx.getImageData(0, 0, img.width, img.height).data;
+    const url = await new Promise((resolve) => {
+      const reader = new FileReader();
+      reader.onload = () => resolve(reader.result);
+      reader.readAsDataURL(new Blob([rgba]));
+    });
+    return { width: img.width, height: img.height, url };
+  }, png.toString('base64'));
+  return { width, height, data: Buffer.from(url.slice(url.indexOf(',') + 1), 'base64') };
 }

@@ -2,25 +2,18 @@
 // `tests/browser/run --screenshots docs/screenshots`. Full quality (shadows, antialiasing).
 import fs from 'node:fs';
 import path from 'node:path';
-import { chromium } from 'playwright-core';
+import { open_viewer } from './page.mjs';
 import { make_test_vrm } from './test_vrm.mjs';
 
 const base = process.env.MARIONETTE_URL;
 const out = process.argv[2] || 'docs/screenshots';
 fs.mkdirSync(out, { recursive: true });
-const context = await chromium.launchPersistentContext(process.env.MARIONETTE_PROFILE_DIR, {
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  headless: true,
-  viewport: { width: 1400, height: 820 },
-  args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-    '--disable-sync', '--no-first-run'],
-});
-const page = context.pages()[0] || (await context.newPage());
+const viewer = await open_viewer(base, { query: '', profile_dir: process.env.MARIONETTE_PROFILE_DIR, viewport: { width: 1400, height: 820 } });
+const { page } = viewer;
 const save = async (name) => {
   await page.screenshot({ path: path.join(out, `${name}.png`) });
   console.log(path.join(out, `${name}.png`));
 };
-await page.goto(base + '/');
 await page.waitForFunction(() => window.marionette && window.marionette.connected, null, { timeout: 30000 });
 // a recognized kick or punch, captured while the clip plays
 await page.waitForFunction(() => {
@@ -56,4 +49,4 @@ await tab('live', 'vrm-avatar', async () => {
   await page.waitForFunction(() => window.marionette.avatar.startsWith('vrm:'));
   await page.waitForTimeout(1500);
 });
-await context.close();
+await viewer.close();

@@ -4,8 +4,8 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { chromium } from 'playwright-core';
 import { start_daemon, stop_daemon } from './daemon.mjs';
+import { open_viewer, scene_pixels } from './page.mjs';
 
 const base = process.env.MARIONETTE_URL;
 const port = Number(base.split(':').pop());
@@ -15,54 +15,37 @@ const rest = async (p, init) => {
   return r.json();
 };
 
-let context, page;
-const console_errors = [];
+let viewer, context, page;
 
 before(async () => {
-  context = await chromium.launchPersistentContext(process.env.MARIONETTE_PROFILE_DIR, {
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    viewport: { width: 1280, height: 760 },
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-      '--disable-sync', '--no-first-run'],
-  });
-  page = context.pages()[0] || (await context.newPage());
-  page.on('console', (m) => { if (m.type() === 'error') console_errors.push(m.text()); });
-  page.on('pageerror', (e) => console_errors.push(`uncaught: ${e.message}`));
   // the demo seeds its templates and mappings; the software renderer wants the cheap scene
-  await page.goto(`${base}/?quality=low`);
+  viewer = await open_viewer(base, { profile_dir: process.env.MARIONETTE_PROFILE_DIR });
+  ({ context, page } = viewer);
 });
 
 after(async () => {
-  if (context) await context.close();
+  if (viewer) await viewer.close();
 });
 
 // Fraction of the scene's pixels that differ from the background colour, and the number of
 // distinct colours, read from a screenshot of the canvas decoded by the page itself.
-async function scene_pixels() {
-  const png = await page.locator('#scene').screenshot();
-  return page.evaluate(async (b64) => {
-    const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
-    const c = new OffscreenCanvas(img.width, img.height);
-    const ctx = c.getContext('2d');
-    ctx.drawImage(img, 0, 0);
-    const d = ctx.getImageData(0, 0, img.width, img.height).data;
-    const bg = [d[0], d[1], d[2]];  // top-left corner: the sky
-    let differ = 0;
-    const colours = new Set();
-    for (let i = 0; i < d.length; i += 4 * 7) {
-      if (Math.abs(d[i] - bg[0]) + Math.abs(d[i + 1] - bg[1]) + Math.abs(d[i + 2] - bg[2]) > 30) differ += 1;
-      colours.add((d[i] >> 3) * 1024 + (d[i + 1] >> 3) * 32 + (d[i + 2] >> 3));
-    }
-    return { differ: differ / (d.length / (4 * 7)), colours: colours.size, data: b64.length };
-  }, png.toString('base64'));
+async function scene_summary() {
+  const { data: d } = await scene_pixels(page);
+  const bg = [d[0], d[1], d[2]];  // top-left corner: the sky
+  let differ = 0;
+  const colours = new Set();
+  for (let i = 0; i < d.length; i += 4 * 7) {
+    if (Math.abs(d[i] - bg[0]) + Math.abs(d[i + 1] - bg[1]) + Math.abs(d[i + 2] - bg[2]) > 30) differ += 1;
+    colours.add((d[i] >> 3) * 1024 + (d[i + 1] >> 3) * 32 + (d[i + 2] >> 3));
+  }
+  return { differ: differ / (d.length / (4 * 7)), colours: colours.size };
 }
 
 test('the page loads with no console errors', async () => {
   await page.waitForFunction(() => window.marionette && window.marionette.connected, null, { timeout: 15000 });
   await page.waitForFunction(() => window.marionette.rendered > 5, null, { timeout: 15000 });
   assert.equal(await page.title(), 'Marionette');
-  assert.deepEqual(console_errors, []);
+  assert.deepEqual(viewer.console_errors, []);
 });
 
 test('controls are buttons and labelled inputs, reachable by keyboard', async () => {
@@ -107,7 +90,7 @@ test('it connects, frames increase and the scene is drawn', async () => {
   assert.equal(m.pose.type, 'pose');
   assert.ok(Object.keys(m.pose.q).length >= 15, 'pose carries the bones');
   assert.equal(m.bones, 19);
-  const a = await scene_pixels();
+  const a = await scene_summary();
   // floor, grid and avatar cover a good part of the view in many shades
   assert.ok(a.differ > 0.2, `scene differs from the background in ${a.differ}`);
   assert.ok(a.colours > 20, `only ${a.colours} colours`);
@@ -237,7 +220,7 @@ test('the page recovers after the daemon restarts', async () => {
   assert.ok(names.includes('browser-renamed'), names.join(','));
   await page.click('#tabs button[data-tab="templates"]');
   await page.waitForSelector('#tpl-table tr[data-name="browser-renamed"]', { timeout: 5000 });
-  assert.deepEqual(console_errors.filter((e) => !/WebSocket|ERR_CONNECTION_REFUSED|Failed to load resource/.test(e)), []);
+  assert.deepEqual(viewer.console_errors.filter((e) => !/WebSocket|ERR_CONNECTION_REFUSED|Failed to load resource/.test(e)), []);
 });
 
 test('with an api_token, changes from the page carry the saved token', async () => {

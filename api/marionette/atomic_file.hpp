@@ -37,9 +37,15 @@ inline void write_file_atomically(const std::filesystem::path& path, std::string
   static std::atomic<unsigned> counter{0};
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
   std::filesystem::create_directories(dir);
-  const std::filesystem::path tmp =
-      dir / ("." + path.filename().string() + ".tmp." + std::to_string(::getpid()) + "." +
-             std::to_string(counter.fetch_add(1)));
+  // .<name>.tmp.<pid>.<n>, appended piece by piece: gcc 12 warns falsely (-Wrestrict) about
+  // "." + std::string once inlined here.
+  std::string name = ".";
+  name += path.filename().string();
+  name += ".tmp.";
+  name += std::to_string(::getpid());
+  name += '.';
+  name += std::to_string(counter.fetch_add(1));
+  const std::filesystem::path tmp = dir / name;
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error("create " + tmp.string() + ": " + std::strerror(errno));
   const char* data = content.data();

@@ -5,7 +5,8 @@ info:
   description: |
     The network API of the Marionette daemon (`marionette serve`): the daemon's own resources,
     the resources its stages serve (recognizer templates and recordings, synthesizer clips and
-    mappings, pose recordings of sink.recorder) and the WebSocket stream `/ws`. Bodies are JSON
+    mappings, recordings of sink.recorder, the pose replay of sensor.pose_replay) and the
+    WebSocket stream `/ws`. The daemon serves this document at `GET /api/openapi.yaml`. Bodies are JSON
     unless said otherwise. Errors are `{"error": "...", "detail": ...}`. When `server.api_token`
     is set, every mutating request needs `Authorization: Bearer <token>`. A stage's resources
     exist only while a stage that serves them is in the pipeline; `GET /api/routes` lists what
@@ -23,6 +24,8 @@ tags:
     description: served by synthesizer.ica
   - name: recorder
     description: served by sink.recorder
+  - name: replay
+    description: served by sensor.pose_replay
 paths:
   /api/health:
     get:
@@ -168,6 +171,16 @@ paths:
                         mutating: {type: boolean, description: "needs the API token when one is set"}
                         consumes: {type: string, nullable: true, description: "required body media type"}
               example: {"routes": [{"method": "GET", "pattern": "/api/health", "mutating": false, "consumes": null}]}
+  /api/openapi.yaml:
+    get:
+      tags: [daemon]
+      summary: This document, as built into the daemon
+      responses:
+        "200":
+          description: the OpenAPI 3 document
+          content:
+            application/yaml:
+              schema: {type: string}
   /metrics:
     get:
       tags: [daemon]
@@ -431,13 +444,20 @@ paths:
                   recording:
                     type: object
                     nullable: true
+                    description: the recording in progress
                     properties:
                       name: {type: string}
-                      frames: {type: integer}
-              example: {"recordings": [{"name": "take-1", "bytes": 81234, "files": ["take-1.ndjson", "take-1.bvh"]}], "recording": null}
+                      frames: {type: integer, description: "poses recorded"}
+                      topics: {$ref: "#/components/schemas/RecordingTopics"}
+                      messages: {$ref: "#/components/schemas/RecordingCounts"}
+              examples:
+                idle:
+                  value: {"recordings": [{"name": "take-1", "bytes": 81234, "files": ["take-1.ndjson", "take-1.bvh"]}], "recording": null}
+                recording:
+                  value: {"recordings": [], "recording": {"name": "take-2", "frames": 120, "topics": ["pose", "gesture"], "messages": {"pose": 120, "gesture": 3, "motion": 0, "imu": 0}}}
     post:
       tags: [recorder]
-      summary: Start recording the pipeline's poses
+      summary: Start recording what the pipeline produces (its poses unless topics says otherwise)
       requestBody:
         required: true
         content:
@@ -447,9 +467,26 @@ paths:
               required: [name]
               properties:
                 name: {type: string, pattern: "^[A-Za-z0-9_-]{1,64}$"}
-            example: {"name": "take-1"}
+                topics:
+                  allOf: [{$ref: "#/components/schemas/RecordingTopics"}]
+                  description: the streams to record; default the stage's `topics` param (pose)
+            examples:
+              poses:
+                value: {"name": "take-1"}
+              everything:
+                value: {"name": "session-3", "topics": ["imu", "motion", "gesture", "pose"]}
       responses:
-        "201": {description: "{\"recording\": name}"}
+        "201":
+          description: recording
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [recording, topics]
+                properties:
+                  recording: {type: string}
+                  topics: {$ref: "#/components/schemas/RecordingTopics"}
+              example: {"recording": "session-3", "topics": ["pose", "gesture", "motion", "imu"]}
         "409": {$ref: "#/components/responses/Error"}
         "422": {$ref: "#/components/responses/Error"}
   /api/recordings/poses/stop:
@@ -463,13 +500,17 @@ paths:
             application/json:
               schema:
                 type: object
+                required: [name, frames, topics, messages, dropped, bones, duration_s, files]
                 properties:
                   name: {type: string}
-                  frames: {type: integer}
-                  dropped: {type: integer}
+                  frames: {type: integer, description: "poses recorded"}
+                  topics: {$ref: "#/components/schemas/RecordingTopics"}
+                  messages: {$ref: "#/components/schemas/RecordingCounts"}
+                  dropped: {type: integer, description: "messages over max_frames"}
                   bones: {type: integer}
-                  duration_s: {type: number}
+                  duration_s: {type: number, description: "from the first pose to the last"}
                   files: {type: array, items: {type: string}}
+              example: {"name": "take-1", "frames": 1200, "topics": ["pose"], "messages": {"pose": 1200, "gesture": 0, "motion": 0, "imu": 0}, "dropped": 0, "bones": 19, "duration_s": 11.99, "files": ["take-1.ndjson", "take-1.bvh"]}
         "409": {$ref: "#/components/responses/Error"}
   /api/recordings/poses/{file}:
     parameters:
@@ -479,7 +520,10 @@ paths:
       summary: A recording, raw or as BVH
       responses:
         "200":
-          description: the skeleton message then one pose message per line (NDJSON), or a BVH file
+          description: |
+            NDJSON: the skeleton message (when the recording holds poses), then one message per
+            line in arrival order, each with its `type` (pose, gesture, motion, imu; the /ws
+            messages, numbers at full precision); or the poses as a BVH file
           content:
             application/x-ndjson:
               schema: {type: string}
@@ -487,6 +531,47 @@ paths:
               schema: {type: string, description: "BVH"}
         "404": {$ref: "#/components/responses/Error"}
         "422": {$ref: "#/components/responses/Error"}
+  /api/replays/poses:
+    get:
+      tags: [replay]
+      summary: The pose recording sensor.pose_replay plays, and where the replay is
+      responses:
+        "200":
+          description: the replay
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Replay"}
+  /api/replays/poses/start:
+    post:
+      tags: [replay]
+      summary: Play the recording from its first frame (a replay in progress starts again)
+      requestBody:
+        required: false
+        content:
+          application/json:
+            schema:
+              type: object
+              properties:
+                rate: {type: number, description: "speed factor over the recorded timing (0 < rate <= 1000)"}
+                loop: {type: boolean}
+            example: {"rate": 2, "loop": false}
+      responses:
+        "202":
+          description: playing
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Replay"}
+        "422": {$ref: "#/components/responses/Error"}
+  /api/replays/poses/stop:
+    post:
+      tags: [replay]
+      summary: Stop playing
+      responses:
+        "200":
+          description: stopped
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Replay"}
 components:
   securitySchemes:
     bearer:
@@ -523,6 +608,62 @@ components:
         topics: {type: array, items: {type: string}}
         quaternion_order: {type: string, enum: [xyzw]}
         frame: {type: string}
+    RecordingTopics:
+      type: array
+      minItems: 1
+      items: {type: string, enum: [pose, gesture, motion, imu]}
+      example: ["pose", "gesture"]
+    RecordingCounts:
+      type: object
+      description: messages recorded per topic
+      properties:
+        pose: {type: integer}
+        gesture: {type: integer}
+        motion: {type: integer}
+        imu: {type: integer}
+    Replay:
+      type: object
+      required: [file, frames, playing, played, passes, rate, loop]
+      properties:
+        file: {type: string}
+        frames: {type: integer}
+        bones: {type: integer}
+        duration_s: {type: number}
+        playing: {type: boolean}
+        played: {type: integer, description: "frames played in this pass"}
+        passes: {type: integer, description: "passes completed"}
+        rate: {type: number}
+        loop: {type: boolean}
+      example: {"file": "var/take-1.ndjson", "frames": 1200, "bones": 19, "duration_s": 11.99, "playing": true, "played": 40, "passes": 0, "rate": 1, "loop": false}
+    ImuMessage:
+      type: object
+      description: a sensor sample (/ws topic imu; sink.recorder topic imu)
+      properties:
+        type: {type: string, enum: [imu]}
+        t: {type: number}
+        seq: {type: integer}
+        gyro: {type: array, items: {type: number, nullable: true}, minItems: 3, maxItems: 3, description: "rad/s"}
+        accel: {type: array, items: {type: number, nullable: true}, minItems: 3, maxItems: 3, description: "m/s^2"}
+        mag: {type: array, items: {type: number, nullable: true}, minItems: 3, maxItems: 3, description: "uT; null when absent"}
+        temperature: {type: number, nullable: true}
+        buttons: {type: integer}
+      example: {"type": "imu", "t": 1.25, "seq": 125, "gyro": [0.01, -0.2, 0.03], "accel": [0.1, 9.79, 0.2], "mag": [null, null, null], "temperature": null, "buttons": 1}
+    MotionMessage:
+      type: object
+      description: a fused motion sample (/ws topic motion; sink.recorder topic motion)
+      properties:
+        type: {type: string, enum: [motion]}
+        t: {type: number}
+        q: {type: array, items: {type: number}, minItems: 4, maxItems: 4, description: "sensor to earth (ENU), x y z w"}
+        euler: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        linear_accel: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        gyro: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        accel: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        gyro_bias: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
+        buttons: {type: integer}
+        rest: {type: boolean}
+        mag_disturbed: {type: boolean}
+      example: {"type": "motion", "t": 1.25, "q": [0, 0, 0.38, 0.92], "euler": [0, 0, 0.78], "linear_accel": [0.1, 0, 0.02], "gyro": [0.01, -0.2, 0.03], "accel": [0.1, 9.79, 0.2], "gyro_bias": [0, 0, 0], "buttons": 0, "rest": false, "mag_disturbed": false}
     PoseMessage:
       type: object
       properties:

@@ -16,6 +16,8 @@ add_library(marionette_server STATIC
   daemon/rest_bridge.cpp
   daemon/daemon.cpp)
 add_library(marionette::server ALIAS marionette_server)
+# GET /api/openapi.yaml serves api/openapi.yaml, embedded at build time.
+include(daemon/openapi_document.cmake)
 target_include_directories(marionette_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(marionette_server PUBLIC
   MARIONETTE_VERSION="${PROJECT_VERSION}"

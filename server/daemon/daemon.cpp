@@ -13,6 +13,7 @@
 
 #include "config/config.hpp"
 #include "daemon/metrics.hpp"
+#include "daemon/openapi_document.hpp"
 #include "daemon/rest_bridge.hpp"
 #include "http/server.hpp"
 #include "pipeline/pipeline.hpp"
@@ -117,6 +118,15 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
     r.prepare_payload();
     respond(std::move(r));
   });
+  // The document of this API, as built into the binary (see daemon/openapi_document.hpp).
+  routes.add("GET", "/api/openapi.yaml", false, "",
+             [](const http::request_context&, http::responder respond) {
+               http::response r{beast_http::status::ok, 11};
+               r.set(beast_http::field::content_type, "application/yaml");
+               r.body() = std::string(openapi_document());
+               r.prepare_payload();
+               respond(std::move(r));
+             });
   if (!exists("GET", "/api/skeleton")) {
     routes.add(
         "GET", "/api/skeleton", false, "", [&d](const http::request_context& ctx, http::responder respond) {

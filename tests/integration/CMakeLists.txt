@@ -13,8 +13,10 @@ add_dependencies(marionette_daemon_tests marionette marionette_test_plugins)
 # The stage-chain tests load the real stage modules from build/plugins.
 get_property(marionette_plugin_modules GLOBAL PROPERTY MARIONETTE_PLUGINS)
 add_dependencies(marionette_daemon_tests ${marionette_plugin_modules})
-# Outputs: binary poses on /ws, pose recordings and BVH export, the OpenAPI document against the
-# routes the daemon registers; they load the real stage modules, sink.recorder among them.
-target_sources(marionette_daemon_tests PRIVATE outputs_test.cpp)
+# Outputs: binary poses on /ws, recordings, their replay and BVH export, the OpenAPI document
+# against the routes the daemon registers and its examples against their schemas (with the
+# daemon's own validator); they load the real stage modules, sink.recorder among them.
+target_sources(marionette_daemon_tests PRIVATE outputs_test.cpp recording_test.cpp)
+target_link_libraries(marionette_daemon_tests PRIVATE marionette::server)
 add_dependencies(marionette_daemon_tests marionette_sensor marionette_fusion marionette_recognizer
   marionette_synthesizer marionette_sinks)

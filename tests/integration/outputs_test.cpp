@@ -1,12 +1,14 @@
 // Outputs of the real daemon with the real stage modules: binary poses on /ws equal to the JSON
 // ones, pose recordings over REST with their BVH export accepted by the synthesizer's own BVH
-// loader, a sensor recording replayed twice recording the same poses, and every registered
-// route documented in api/openapi.yaml.
+// loader, a sensor recording replayed twice recording the same poses, every registered route
+// documented in api/openapi.yaml, the document served at /api/openapi.yaml, and each example in
+// it valid against its schema (with the daemon's own JSON Schema validator).
 #include <signal.h>
 #include <sys/socket.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -15,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "config/json_schema.hpp"
 #include "support/daemon_process.hpp"
 
 #include <gtest/gtest.h>
@@ -322,16 +325,18 @@ TEST(Outputs, ASensorRecordingReplayedTwiceRecordsTheSamePoses) {
   daemon_process d(real_config(pipelines, true));
   for (const char* name : {"first", "second"}) {
     // Done: the replay finished (it was connected, emitted, and disconnected), nothing is
-    // queued, and the recorder got every pose the synthesizer made.
+    // queued, and the recorder got every message the stages before it made (it takes them all,
+    // and keeps the poses).
     ASSERT_TRUE(eventually(
         [&] {
           const json p = http_get(d.port(), std::string("/api/pipeline?name=") + name).json();
-          const json sensor = stage_of(p, "sensor"), synth = stage_of(p, "synthesizer"),
-                     recorder = stage_of(p, "recorder");
+          const json sensor = stage_of(p, "sensor"), recorder = stage_of(p, "recorder");
+          uint64_t made = 0;
+          for (const char* id : {"sensor", "fusion", "recognizer", "synthesizer"})
+            made += stage_of(p, id)["counters"]["emitted"].get<uint64_t>();
           return sensor["counters"]["emitted"].get<uint64_t>() > 2000 &&
                  sensor["gauges"].value("connected", 1.0) == 0.0 &&
-                 p["queue"]["pending"].get<uint64_t>() == 0 &&
-                 recorder["counters"]["received"] == synth["counters"]["emitted"];
+                 p["queue"]["pending"].get<uint64_t>() == 0 && recorder["counters"]["received"] == made;
         },
         30s))
         << name;
@@ -377,9 +382,45 @@ std::map<std::string, std::set<std::string>> openapi_operations(const std::strin
   return out;
 }
 
+// A daemon with every stage that serves routes: the demo chain with a recorder, and a pipeline
+// that replays a one-frame pose recording written for it.
+struct all_routes_daemon {
+  fs::path dir = fs::temp_directory_path() / ("marionette-outputs-routes-" + std::to_string(::getpid()));
+  std::optional<daemon_process> d;
+  all_routes_daemon() {
+    fs::create_directories(dir);
+    std::ofstream(dir / "one.ndjson")
+        << R"({"type":"skeleton","bones":[{"name":"hips","parent":-1,"rest":[0,1,0]}]})"
+           "\n"
+        << R"({"type":"pose","seq":1,"t":0.5,"root":[0,1,0],"q":{"hips":[0,0,0,1]}})"
+           "\n";
+    json pipelines = json::array(
+        {{{"name", "default"},
+          {"stages", demo_pipeline(replay_realtime(),
+                                   json::array({{{"id", "recorder"}, {"stage", "sink.recorder"}}}))}},
+         {{"name", "replay"},
+          {"stages",
+           json::array({{{"id", "replay"},
+                         {"stage", "sensor.pose_replay"},
+                         {"params", {{"file", (dir / "one.ndjson").string()}, {"autostart", false}}}}})}}});
+    d.emplace(real_config(pipelines, true));
+  }
+  ~all_routes_daemon() {
+    d.reset();
+    fs::remove_all(dir);
+  }
+  uint16_t port() const { return d->port(); }
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 TEST(Outputs, EveryRegisteredRouteIsInTheOpenApiDocument) {
-  daemon_process d(real_config(
-      demo_pipeline(replay_realtime(), json::array({{{"id", "recorder"}, {"stage", "sink.recorder"}}}))));
+  all_routes_daemon d;
   const auto r = http_get(d.port(), "/api/routes");
   ASSERT_EQ(r.status, 200u);
   std::ifstream in(source_dir + "/api/openapi.yaml");
@@ -391,7 +432,7 @@ TEST(Outputs, EveryRegisteredRouteIsInTheOpenApiDocument) {
 
   std::set<std::pair<std::string, std::string>> served;
   const json routes = r.json()["routes"];  // kept: a loop over a temporary's member would dangle
-  ASSERT_GE(routes.size(), 20u);
+  ASSERT_GE(routes.size(), 24u);
   for (const auto& route : routes) {
     const std::string method = route["method"], pattern = route["pattern"];
     served.insert({method, pattern});
@@ -407,6 +448,8 @@ TEST(Outputs, EveryRegisteredRouteIsInTheOpenApiDocument) {
                                                         {"GET", "/api/templates"},
                                                         {"PUT", "/api/mappings/{id}"},
                                                         {"POST", "/api/recordings/poses"},
+                                                        {"POST", "/api/replays/poses/start"},
+                                                        {"GET", "/api/openapi.yaml"},
                                                         {"GET", "/api/skeleton"}})
     EXPECT_TRUE(served.count({method, pattern})) << method << " " << pattern << " is not served";
   // And the document describes nothing the daemon does not serve (the stream is not a route).
@@ -416,6 +459,161 @@ TEST(Outputs, EveryRegisteredRouteIsInTheOpenApiDocument) {
     for (const auto& method : methods)
       EXPECT_TRUE(served.count({method, path})) << method << " " << path << " is documented but not served";
   }
+}
+
+// api/openapi.yaml as JSON, read by Debian's python3-yaml (installed by scripts/bootstrap).
+json yaml_to_json(const std::string& yaml_file) {
+  const std::string command =
+      "python3 -c 'import json, sys, yaml; json.dump(yaml.safe_load(open(sys.argv[1])), sys.stdout)' '" +
+      yaml_file + "'";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (!pipe) return json();
+  std::string out;
+  char buffer[65536];
+  for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+  if (::pclose(pipe) != 0) return json();
+  return json::parse(out, nullptr, false);
+}
+
+// An OpenAPI 3.0 schema in the JSON Schema subset of config/json_schema.hpp: $ref resolved,
+// allOf merged, nullable as a "null" type, annotations dropped. A keyword that constrains values
+// and that the subset lacks is an error, so no constraint of the document goes unchecked.
+json to_subset_schema(const json& schema, const json& doc, const std::string& at, int depth = 0) {
+  if (depth > 32) throw std::runtime_error(at + ": $ref nesting too deep");
+  if (!schema.is_object()) throw std::runtime_error(at + ": a schema must be an object");
+  if (schema.contains("$ref")) {
+    const std::string ref = schema["$ref"];
+    const std::string prefix = "#/components/schemas/";
+    if (ref.rfind(prefix, 0) != 0 || !doc["components"]["schemas"].contains(ref.substr(prefix.size())))
+      throw std::runtime_error(at + ": unresolved $ref " + ref);
+    return to_subset_schema(doc["components"]["schemas"][ref.substr(prefix.size())], doc, ref, depth + 1);
+  }
+  static const std::set<std::string> annotations{"description", "title",     "example",    "format",
+                                                 "readOnly",    "writeOnly", "deprecated", "externalDocs"};
+  static const std::set<std::string> same{"type",     "enum",      "default",   "minimum",
+                                          "maximum",  "minLength", "maxLength", "pattern",
+                                          "minItems", "maxItems",  "required"};
+  json out = json::object();
+  for (const auto& [key, value] : schema.items()) {
+    if (annotations.count(key) || key == "nullable") continue;
+    if (same.count(key)) {
+      out[key] = value;
+    } else if (key == "exclusiveMinimum" || key == "exclusiveMaximum") {
+      // OpenAPI 3.0: a boolean on minimum/maximum; the subset takes the bound itself.
+      const std::string bound = key == "exclusiveMinimum" ? "minimum" : "maximum";
+      if (value == true) out[key] = schema.at(bound);
+    } else if (key == "properties") {
+      out[key] = json::object();
+      for (const auto& [name, sub] : value.items())
+        out[key][name] = to_subset_schema(sub, doc, at + ".properties." + name, depth);
+    } else if (key == "items") {
+      out[key] = to_subset_schema(value, doc, at + ".items", depth);
+    } else if (key == "additionalProperties") {
+      out[key] =
+          value.is_boolean() ? value : to_subset_schema(value, doc, at + ".additionalProperties", depth);
+    } else if (key == "oneOf") {
+      out[key] = json::array();
+      for (size_t i = 0; i < value.size(); ++i)
+        out[key].push_back(to_subset_schema(value[i], doc, at + ".oneOf", depth));
+    } else if (key == "allOf") {
+      for (const auto& part : value) {
+        const json merged = to_subset_schema(part, doc, at + ".allOf", depth);  // kept: see above
+        for (const auto& [k, v] : merged.items()) {
+          if (out.contains(k) && out[k] != v) throw std::runtime_error(at + ": allOf parts disagree on " + k);
+          out[k] = v;
+        }
+      }
+    } else {
+      throw std::runtime_error(at + ": keyword " + key + " is not checked by the subset validator");
+    }
+  }
+  if (out.contains("exclusiveMinimum") || out.contains("exclusiveMaximum")) {
+    if (out.contains("exclusiveMinimum")) out.erase("minimum");
+    if (out.contains("exclusiveMaximum")) out.erase("maximum");
+  }
+  if (schema.value("nullable", false)) {
+    if (out.contains("type")) out["type"] = json::array({out["type"], "null"});
+    if (out.contains("enum")) out["enum"].push_back(nullptr);
+  }
+  return out;
+}
+
+// Every example of the document with the schema it illustrates: `example` and `examples.*.value`
+// beside a `schema` (media types, parameters) and `example` inside a schema object.
+struct documented_example {
+  std::string where;
+  json schema;  // OpenAPI form
+  json value;
+};
+
+void collect_examples(const json& node, const std::string& at, bool is_schema,
+                      std::vector<documented_example>& out) {
+  if (node.is_array()) {
+    for (size_t i = 0; i < node.size(); ++i)
+      collect_examples(node[i], at + "/" + std::to_string(i), false, out);
+    return;
+  }
+  if (!node.is_object()) return;
+  if (is_schema) {
+    if (node.contains("example")) out.push_back({at, node, node["example"]});
+    if (node.contains("properties"))
+      for (const auto& [name, sub] : node["properties"].items())
+        collect_examples(sub, at + "/properties/" + name, true, out);
+    for (const char* key : {"items", "additionalProperties"})
+      if (node.contains(key)) collect_examples(node[key], at + "/" + key, true, out);
+    for (const char* key : {"allOf", "oneOf"})
+      if (node.contains(key))
+        for (size_t i = 0; i < node[key].size(); ++i)
+          collect_examples(node[key][i], at + "/" + key + "/" + std::to_string(i), true, out);
+    return;
+  }
+  if (node.contains("schema")) {
+    if (node.contains("example")) out.push_back({at + "/example", node["schema"], node["example"]});
+    if (node.contains("examples"))
+      for (const auto& [name, ex] : node["examples"].items())
+        out.push_back({at + "/examples/" + name, node["schema"], ex.value("value", json())});
+  }
+  for (const auto& [key, sub] : node.items()) {
+    const bool schema_here = key == "schema" || at == "/components/schemas";
+    if (key == "example" || key == "examples") continue;
+    collect_examples(sub, at + "/" + key, schema_here, out);
+  }
+}
+
+TEST(Outputs, TheOpenApiDocumentIsServedAndEachExampleValidates) {
+  all_routes_daemon d;
+  const auto served = http_get(d.port(), "/api/openapi.yaml");
+  ASSERT_EQ(served.status, 200u);
+  EXPECT_EQ(served.headers.at("content-type"), "application/yaml");
+  EXPECT_TRUE(served.body == read_text(source_dir + "/api/openapi.yaml"))
+      << "the daemon serves another document than api/openapi.yaml";
+
+  const json doc = yaml_to_json(source_dir + "/api/openapi.yaml");
+  ASSERT_TRUE(doc.is_object()) << "python3 -c 'import yaml' failed: run scripts/bootstrap";
+  std::vector<documented_example> examples;
+  collect_examples(doc, "", false, examples);
+  ASSERT_GE(examples.size(), 15u);
+  for (const auto& ex : examples) {
+    json subset;
+    try {
+      subset = to_subset_schema(ex.schema, doc, ex.where);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << e.what();
+      continue;
+    }
+    const auto bad_schema = marionette::config::check_schema(subset);
+    EXPECT_FALSE(bad_schema) << ex.where << ": " << bad_schema->path << ": " << bad_schema->message;
+    json value = ex.value;
+    const auto invalid = marionette::config::validate(subset, value);
+    EXPECT_FALSE(invalid) << ex.where << ": " << invalid->path << ": " << invalid->message;
+  }
+  // The check can fail: the health example with a status the schema does not allow.
+  const json& health = doc["paths"]["/api/health"]["get"]["responses"]["200"]["content"]["application/json"];
+  json wrong = health["example"];
+  wrong["status"] = "fine";
+  const auto refused = marionette::config::validate(to_subset_schema(health["schema"], doc, "health"), wrong);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_EQ(refused->path, "status");
 }
 
 }  // namespace outputs_it

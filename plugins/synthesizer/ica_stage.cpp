@@ -143,6 +143,10 @@ void ica_stage::on_gesture(const mar_gesture_event& e) {
   const mapping* mp = mappings_.for_gesture(e.name);
   if (!mp) {
     host().count("unmapped_gestures");
+    // A preview started by partials that led with a mapped class: the gesture turned out to be
+    // another one, so its motion must not play on.
+    if (e.kind == MAR_GESTURE_RECOGNIZED && player_.playing() && player_.tag().rfind("preview:", 0) == 0)
+      player_.stop(e.t);
     return;
   }
   const clip_entry* clip = database_.find(mp->clip);

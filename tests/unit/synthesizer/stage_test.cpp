@@ -389,6 +389,33 @@ TEST_F(SynthesizerStage, RecognizedGestureMovesTheMappedJointsAndFasterIsDiffere
     }
 }
 
+// Partials that lead with a mapped class start its clip early; when the gesture is then
+// recognized as a class with no mapping, that preview stops and the leg returns to rest.
+TEST_F(SynthesizerStage, APreviewStopsWhenTheGestureIsRecognizedAsAnUnmappedClass) {
+  ASSERT_EQ(call("POST", "/api/mappings", kick_mapping).status, 201);
+  rest_for(0.0, 1.0);
+  const size_t rest_pose = host_->poses.size() - 1;
+  perform_gesture(1.0, 0.5);
+  gesture(MAR_GESTURE_PARTIAL, "kick", 1.5, 1.0, 1.0, 1.0);
+  const size_t previewing = host_->poses.size();
+  perform_gesture(1.5, 1.0);
+  EXPECT_GT(excursion(right_lower_leg, previewing, host_->poses.size()), 5.0) << "the preview plays";
+  gesture(MAR_GESTURE_RECOGNIZED, "wave", 2.5, 1.0, 1.0, 1.0);
+  rest_for(2.5, 1.0);  // longer than return_time (0.3 s)
+  const auto& a = host_->poses[rest_pose][right_lower_leg];
+  const auto& b = host_->poses.back()[right_lower_leg];
+  EXPECT_LT(rotation_distance(quat(a[0], a[1], a[2], a[3]), quat(b[0], b[1], b[2], b[3])) * deg_per_rad,
+            1e-6);
+  // The same partials followed by the mapped class keep the clip playing.
+  perform_gesture(3.5, 0.5);
+  gesture(MAR_GESTURE_PARTIAL, "kick", 4.0, 3.5, 1.0, 1.0);
+  perform_gesture(4.0, 1.0);
+  gesture(MAR_GESTURE_RECOGNIZED, "kick", 5.0, 3.5, 1.0, 1.0);
+  const size_t recognized = host_->poses.size();
+  rest_for(5.0, 1.0);
+  EXPECT_GT(excursion(right_lower_leg, recognized, host_->poses.size()), 5.0);
+}
+
 TEST_F(SynthesizerStage, IdleTickEmitsWhenNoMotionComes) {
   host_->clock = 10.0;
   stage_->tick(stage_, 10.0);

@@ -1,9 +1,14 @@
 // The WebSocket stream from the daemon (`/ws`), reconnected with exponential backoff
-// (0.5 s doubling to 8 s, reset once a connection delivers its skeleton). Main thread only.
+// (0.5 s doubling to 8 s, reset once a connection delivers its skeleton). With `?encoding=binary`
+// in the page's address, poses come as MPOS binary messages, decoded here into the JSON pose's
+// shape with the bone names of the connection's skeleton message. Main thread only.
+import { decode_mpos, requested_encoding } from './pose_decoder.js';
 
 export class stream_connection {
   constructor({ topics, on_message, on_state }) {
     this.topics_ = topics;
+    this.encoding = requested_encoding();
+    this.bone_names_ = [];
     this.on_message_ = on_message;
     this.on_state_ = on_state;
     this.backoff_ = 0.5;
@@ -14,17 +19,25 @@ export class stream_connection {
 
   url() {
     const scheme = location.protocol === 'https:' ? 'wss:' : 'ws:';
-    return `${scheme}//${location.host}/ws?topics=${this.topics_.join(',')}`;
+    const encoding = this.encoding === 'binary' ? '&encoding=binary' : '';
+    return `${scheme}//${location.host}/ws?topics=${this.topics_.join(',')}${encoding}`;
   }
 
   open() {
     this.on_state_('connecting');
     const socket = new WebSocket(this.url());
+    socket.binaryType = 'arraybuffer';
     this.socket_ = socket;
     socket.onmessage = (ev) => {
       let message;
-      try { message = JSON.parse(ev.data); } catch { return; }
+      if (ev.data instanceof ArrayBuffer) {
+        message = decode_mpos(ev.data, this.bone_names_);
+        if (!message) return;
+      } else {
+        try { message = JSON.parse(ev.data); } catch { return; }
+      }
       if (message.type === 'skeleton') {
+        this.bone_names_ = (message.bones || []).map((b) => b.name);
         this.backoff_ = 0.5;
         this.on_state_('connected');
       }

@@ -45,6 +45,8 @@ class daemon_under_test {
 double process_cpu_seconds(pid_t pid);
 // Resident set size in MB, 0 when unknown.
 double process_rss_mb(pid_t pid);
+// Context switches (voluntary and not) of all of a process's threads so far, 0 when unknown.
+uint64_t process_context_switches(pid_t pid);
 // CPU seconds this process has used so far.
 double own_cpu_seconds();
 

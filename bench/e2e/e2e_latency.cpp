@@ -5,8 +5,8 @@
 // share of samples that reached each client as a pose, the daemon's CPU and RSS and this
 // process's CPU, for each input rate and client count. --isolation adds runs with one client that
 // stops reading, one that reads slowly, and clients that connect and disconnect in a loop.
-// --soak-minutes streams at 100 Hz to 100 clients with template and mapping edits, samples RSS
-// and latency every 10 s and fails on growth.
+// --soak-minutes streams at 100 Hz to 100 clients with template and mapping edits, samples RSS,
+// latency and the daemon's CPU every 10 s (5 s in a soak under 5 minutes) and fails on growth.
 //
 //   marionette_e2e_latency --rates 100,1000 --clients 1,100,1000 --seconds 5 --runs 3 --isolation
 #include <fmt/format.h>
@@ -49,6 +49,7 @@ struct round_figures {
   double delivered = 0;         // poses received / (samples sent x clients)
   double daemon_cpu = 0;        // CPU seconds per second
   double client_cpu = 0;        // this process, sender included
+  double daemon_switches = 0;   // the daemon's context switches per second, all threads
   double daemon_rss_mb = 0;     // at the end of the round
   size_t connected = 0;         // well-behaved clients that got the skeleton
   double churn_per_s = 0;       // connect-disconnect cycles per second (churn)
@@ -170,6 +171,7 @@ round_figures run_round(const daemon_under_test& daemon, sensor_feed& feed, cons
   clients.measure(block);
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
   const double d0 = process_cpu_seconds(daemon.pid()), c0 = own_cpu_seconds();
+  const uint64_t cs0 = process_context_switches(daemon.pid());
   const uint64_t churn0 = clients.churn_cycles();
   const auto t0 = std::chrono::steady_clock::now();
   feed.send_block(*block);
@@ -177,6 +179,7 @@ round_figures run_round(const daemon_under_test& daemon, sensor_feed& feed, cons
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   f.daemon_cpu = (process_cpu_seconds(daemon.pid()) - d0) / wall;
   f.client_cpu = (own_cpu_seconds() - c0) / wall;
+  f.daemon_switches = static_cast<double>(process_context_switches(daemon.pid()) - cs0) / wall;
   f.churn_per_s = static_cast<double>(clients.churn_cycles() - churn0) / wall;
   f.daemon_rss_mb = process_rss_mb(daemon.pid());
   const json after = client_counters(daemon.http_port());
@@ -274,7 +277,11 @@ class state_editor {
 
 int run_soak(const daemon_under_test& daemon, sensor_feed& feed, const fs::path& demo, double minutes,
              int threads) {
-  const int windows = std::max(2, static_cast<int>(minutes * 6 + 0.5));
+  // 10 s windows; 5 s in a short (CI) soak, so that each third of it holds several windows and
+  // the growth check compares medians, not one window against another.
+  const double window_s = minutes >= 5 ? 10.0 : 5.0;
+  const int windows = std::max(4, static_cast<int>(minutes * 60.0 / window_s + 0.5));
+  const auto samples_per_window = static_cast<size_t>(window_s * 100.0);
   round_spec spec{100, 100, "baseline"};
   client_set clients(daemon.http_port(), spec, threads);
   if (clients.ready() != 100) {
@@ -283,22 +290,26 @@ int run_soak(const daemon_under_test& daemon, sensor_feed& feed, const fs::path&
   }
   state_editor editor(daemon.http_port(), demo);
   std::vector<double> rss, p99;
-  fmt::print("window  s  rss_mb  p50_ms  p99_ms  max_ms  delivered\n");
+  fmt::print("window    s  rss_mb  p50_ms  p99_ms  max_ms  delivered  dmn_cpu\n");
   // Each window times its own block; its latencies are read from the clients after the window.
   for (int w = 0; w < windows; ++w) {
-    auto block = std::make_shared<sample_block>(feed.next_t(), 0.01, 1000);
+    auto block = std::make_shared<sample_block>(feed.next_t(), 0.01, samples_per_window);
     clients.measure(block);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const double cpu0 = process_cpu_seconds(daemon.pid());
+    const auto t0 = std::chrono::steady_clock::now();
     feed.send_block(*block);
+    const double cpu = (process_cpu_seconds(daemon.pid()) - cpu0) /
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     rss.push_back(process_rss_mb(daemon.pid()));
     clients.measure(nullptr);
     std::vector<float> lat = clients.take_latencies();
-    const double share = static_cast<double>(lat.size()) / (1000.0 * 100.0);
+    const double share = static_cast<double>(lat.size()) / (static_cast<double>(samples_per_window) * 100.0);
     p99.push_back(percentile(lat, 0.99) / 1000.0);
-    fmt::print("{:6} {:3} {:7.1f} {:7.3f} {:7.3f} {:7.2f} {:9.1f}%\n", w + 1, (w + 1) * 10, rss.back(),
-               percentile(lat, 0.5) / 1000.0, p99.back(),
-               lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end()) / 1000.0, share * 100);
+    fmt::print("{:6} {:4.0f} {:7.1f} {:7.3f} {:7.3f} {:7.2f} {:9.1f}% {:8.2f}\n", w + 1, (w + 1) * window_s,
+               rss.back(), percentile(lat, 0.5) / 1000.0, p99.back(),
+               lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end()) / 1000.0, share * 100, cpu);
     std::fflush(stdout);
   }
   clients.stop();
@@ -329,6 +340,13 @@ std::vector<double> parse_list(const std::string& text) {
 
 fs::path own_dir() { return fs::canonical("/proc/self/exe").parent_path(); }
 
+// One daemon being measured, with its own sensor connection.
+struct subject {
+  std::string label;  // "test" or "baseline"
+  std::unique_ptr<daemon_under_test> daemon;
+  std::unique_ptr<sensor_feed> feed;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -354,6 +372,10 @@ int main(int argc, char** argv) {
   app.add_option("--source-dir", source_dir, "The repository (config and demo data)")->capture_default_str();
   app.add_option("--marionette", binary,
                  "The daemon binary (default: bin/marionette beside this tool's dir)");
+  fs::path baseline_binary;
+  app.add_option("--baseline-marionette", baseline_binary,
+                 "A second daemon binary to compare with: each run alternates between the two (same "
+                 "config), and a ratio row (test / baseline) follows each case");
   app.add_option("--plugin-dir", plugin_dir, "Plugin directory (default: plugins/ in the build dir)");
   app.add_option("--config", config, "Daemon config (default: bench/e2e/latency.json)");
   app.add_option("--port", port, "Connect to a running daemon's HTTP port instead of starting one");
@@ -377,18 +399,22 @@ int main(int argc, char** argv) {
   try {
     // The daemon resolves the config's relative paths (clips) against its working directory.
     fs::current_path(source_dir);
-    std::unique_ptr<daemon_under_test> daemon =
-        port ? std::make_unique<daemon_under_test>(port, sensor_port, pid)
-             : std::make_unique<daemon_under_test>(daemon_options{binary, config, plugin_dir});
-    if (!port) load_demo_state(daemon->http_port(), demo);
-    sensor_feed feed(demo / "digits-replay.csv");
-    feed.connect(daemon->sensor_port());
-    // Warm-up: a second of samples with no client, so first-use costs are not in the figures.
-    {
-      sample_block warm(feed.next_t(), 0.01, 100);
-      feed.send_block(warm);
-    }
-    if (soak_minutes > 0) return run_soak(*daemon, feed, demo, soak_minutes, threads);
+    const auto start_subject = [&](std::string label, const fs::path& bin) {
+      subject sub{std::move(label), nullptr, std::make_unique<sensor_feed>(demo / "digits-replay.csv")};
+      sub.daemon = port ? std::make_unique<daemon_under_test>(port, sensor_port, pid)
+                        : std::make_unique<daemon_under_test>(daemon_options{bin, config, plugin_dir});
+      if (!port) load_demo_state(sub.daemon->http_port(), demo);
+      sub.feed->connect(sub.daemon->sensor_port());
+      // Warm-up: a second of samples with no client, so first-use costs are not in the figures.
+      sample_block warm(sub.feed->next_t(), 0.01, 100);
+      sub.feed->send_block(warm);
+      return sub;
+    };
+    std::vector<subject> subjects;
+    if (!baseline_binary.empty()) subjects.push_back(start_subject("baseline", baseline_binary));
+    subjects.push_back(start_subject("test", binary));
+    if (soak_minutes > 0)
+      return run_soak(*subjects.back().daemon, *subjects.back().feed, demo, soak_minutes, threads);
 
     std::vector<round_spec> specs;
     std::vector<std::string> encoding_list;
@@ -400,51 +426,74 @@ int main(int argc, char** argv) {
     if (isolation)
       for (const char* s : {"baseline", "stalled", "slow", "churn"}) specs.push_back({100, 100, s, "json"});
     if (!json_out)
-      fmt::print("{:>5} {:>7} {:<6} {:<9} {:>7} {:>7} {:>16} {:>8} {:>10} {:>8} {:>8} {:>9} {:>10}\n", "Hz",
-                 "clients", "enc", "beside", "p50 ms", "p99 ms", "p99 spread", "max ms", "delivered",
-                 "dmn CPU", "dmn RSS", "clnt CPU", "extra");
+      fmt::print("{:>5} {:>7} {:<6} {:<9} {:>7} {:>7} {:>16} {:>8} {:>10} {:>8} {:>8} {:>9} {:>9} {:>10}\n",
+                 "Hz", "clients", "enc", "beside", "p50 ms", "p99 ms", "p99 spread", "max ms", "delivered",
+                 "dmn CPU", "dmn RSS", "clnt CPU", "dmn cs/s", "extra");
     for (const round_spec& spec : specs) {
-      std::vector<round_figures> all;
-      for (int i = 0; i < runs; ++i) all.push_back(run_round(*daemon, feed, spec, seconds, threads));
-      auto pick = [&](double round_figures::*m) {
-        std::vector<double> v;
-        for (auto& f : all) v.push_back(f.*m);
-        return spread_of(v);
-      };
-      const spread p50 = pick(&round_figures::p50_ms), p99 = pick(&round_figures::p99_ms),
-                   mx = pick(&round_figures::max_ms), del = pick(&round_figures::delivered),
-                   dcpu = pick(&round_figures::daemon_cpu), rss = pick(&round_figures::daemon_rss_mb),
-                   ccpu = pick(&round_figures::client_cpu), churn = pick(&round_figures::churn_per_s);
-      std::string extra;
-      if (spec.scenario == "churn") extra = fmt::format("{:.0f} conn/s", churn.median);
-      if (spec.scenario == "stalled") extra = fmt::format("{} closed", all.back().stalled_closed);
-      if (json_out) {
-        std::printf("%s\n", json{{"rate_hz", spec.rate},
-                                 {"clients", spec.clients},
-                                 {"beside", spec.scenario},
-                                 {"encoding", spec.encoding},
-                                 {"runs", runs},
-                                 {"connected", all.back().connected},
-                                 {"p50_ms", p50.median},
-                                 {"p99_ms", p99.median},
-                                 {"p99_ms_low", p99.low},
-                                 {"p99_ms_high", p99.high},
-                                 {"max_ms", mx.median},
-                                 {"delivered", del.median},
-                                 {"daemon_cpu_s_per_s", dcpu.median},
-                                 {"daemon_rss_mb", rss.median},
-                                 {"client_cpu_s_per_s", ccpu.median},
-                                 {"churn_connections_per_s", churn.median},
-                                 {"poses_replaced", all.back().poses_replaced}}
-                                .dump()
-                                .c_str());
-      } else {
+      // With a baseline, the runs alternate between the two daemons, so both see the same load.
+      std::vector<std::vector<round_figures>> by_subject(subjects.size());
+      for (int i = 0; i < runs; ++i)
+        for (size_t k = 0; k < subjects.size(); ++k)
+          by_subject[k].push_back(run_round(*subjects[k].daemon, *subjects[k].feed, spec, seconds, threads));
+      std::vector<spread> p50s, p99s, cpus, switches;
+      for (size_t k = 0; k < subjects.size(); ++k) {
+        const auto& all = by_subject[k];
+        auto pick = [&](double round_figures::*m) {
+          std::vector<double> v;
+          for (auto& f : all) v.push_back(f.*m);
+          return spread_of(v);
+        };
+        const spread p50 = pick(&round_figures::p50_ms), p99 = pick(&round_figures::p99_ms),
+                     mx = pick(&round_figures::max_ms), del = pick(&round_figures::delivered),
+                     dcpu = pick(&round_figures::daemon_cpu), rss = pick(&round_figures::daemon_rss_mb),
+                     ccpu = pick(&round_figures::client_cpu), churn = pick(&round_figures::churn_per_s),
+                     dcs = pick(&round_figures::daemon_switches);
+        p50s.push_back(p50), p99s.push_back(p99), cpus.push_back(dcpu), switches.push_back(dcs);
+        std::string extra;
+        if (spec.scenario == "churn") extra = fmt::format("{:.0f} conn/s", churn.median);
+        if (spec.scenario == "stalled") extra = fmt::format("{} closed", all.back().stalled_closed);
+        if (json_out) {
+          std::printf("%s\n", json{{"daemon", subjects[k].label},
+                                   {"rate_hz", spec.rate},
+                                   {"clients", spec.clients},
+                                   {"beside", spec.scenario},
+                                   {"encoding", spec.encoding},
+                                   {"runs", runs},
+                                   {"connected", all.back().connected},
+                                   {"p50_ms", p50.median},
+                                   {"p99_ms", p99.median},
+                                   {"p99_ms_low", p99.low},
+                                   {"p99_ms_high", p99.high},
+                                   {"max_ms", mx.median},
+                                   {"delivered", del.median},
+                                   {"daemon_cpu_s_per_s", dcpu.median},
+                                   {"daemon_rss_mb", rss.median},
+                                   {"client_cpu_s_per_s", ccpu.median},
+                                   {"daemon_context_switches_per_s", dcs.median},
+                                   {"churn_connections_per_s", churn.median},
+                                   {"poses_replaced", all.back().poses_replaced}}
+                                  .dump()
+                                  .c_str());
+        } else {
+          if (subjects.size() > 1) extra = subjects[k].label + (extra.empty() ? "" : " " + extra);
+          fmt::print(
+              "{:5.0f} {:7} {:<6} {:<9} {:7.3f} {:7.3f} {:>16} {:8.2f} {:9.1f}% {:8.2f} {:8.1f} {:9.2f} "
+              "{:9.0f} "
+              "{:>10}\n",
+              spec.rate, spec.clients, spec.encoding, spec.scenario, p50.median, p99.median,
+              fmt::format("{:.3f}-{:.3f}", p99.low, p99.high), mx.median, del.median * 100, dcpu.median,
+              rss.median, ccpu.median, dcs.median, extra);
+        }
+      }
+      // test / baseline of the medians.
+      if (subjects.size() > 1 && !json_out) {
+        const auto ratio = [](const spread& t, const spread& b) {
+          return b.median > 0 ? t.median / b.median : 0;
+        };
         fmt::print(
-            "{:5.0f} {:7} {:<6} {:<9} {:7.3f} {:7.3f} {:>16} {:8.2f} {:9.1f}% {:8.2f} {:8.1f} {:9.2f} "
-            "{:>10}\n",
-            spec.rate, spec.clients, spec.encoding, spec.scenario, p50.median, p99.median,
-            fmt::format("{:.3f}-{:.3f}", p99.low, p99.high), mx.median, del.median * 100, dcpu.median,
-            rss.median, ccpu.median, extra);
+            "{:5} {:7} {:<6} {:<9} {:7.3f} {:7.3f} {:>16} {:>8} {:>10} {:8.2f} {:>8} {:>9} {:9.2f} {:>10}\n",
+            "", "", "", "", ratio(p50s[1], p50s[0]), ratio(p99s[1], p99s[0]), "", "", "",
+            ratio(cpus[1], cpus[0]), "", "", ratio(switches[1], switches[0]), "test/base");
       }
       std::fflush(stdout);
     }

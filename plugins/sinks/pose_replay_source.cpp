@@ -131,14 +131,15 @@ void pose_replay_source::run() {
       if (!playing_) host().gauge("playing", 0.0);
       continue;  // stopped, restarted or quitting: the loop looks again
     }
+    // The state first, then the counter: whoever sees the pass counted sees it stopped too.
     ++passes_;
-    host().count("passes");
     if (loop_) {
       played_ = 0;
-      continue;
+    } else {
+      playing_ = false;
+      host().gauge("playing", 0.0);
     }
-    playing_ = false;
-    host().gauge("playing", 0.0);
+    host().count("passes");
   }
 }
 

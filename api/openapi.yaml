@@ -603,7 +603,7 @@ components:
             type: object
             properties:
               name: {type: string, description: "VRM humanoid bone name"}
-              parent: {description: "index of the parent (-1 for the root); the synthesizer's /api/skeleton gives its name"}
+              parent: {type: integer, minimum: -1, description: "index of the parent (-1 for the root)"}
               rest: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
         topics: {type: array, items: {type: string}}
         quaternion_order: {type: string, enum: [xyzw]}

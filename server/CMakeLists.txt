@@ -7,9 +7,11 @@ add_library(marionette_server STATIC
   pipeline/pipeline.cpp
   http/percent_decode.cpp
   http/types.cpp
+  http/fault_log.cpp
   http/static_files.cpp
   http/server.cpp
   ws/encode.cpp
+  ws/control_message.cpp
   ws/hub.cpp
   ws/session.cpp
   daemon/metrics.cpp

@@ -119,6 +119,11 @@ std::string render_metrics(const registry::registry& reg,
           labels, static_cast<double>(s.stalled_closed));
     e.add("marionette_ws_messages_encoded_total", "counter",
           "Stream messages encoded (once for all clients).", labels, static_cast<double>(s.messages_encoded));
+    for (unsigned i = 0; i < ws::client_fault_kinds; ++i)
+      e.add("marionette_ws_client_faults_total", "counter",
+            "WebSocket clients closed for what they sent, per reason.",
+            fmt::format("{},reason=\"{}\"", labels, ws::to_string(static_cast<ws::client_fault>(i))),
+            static_cast<double>(s.faults[i]));
   }
 
   e.add("marionette_http_connections", "gauge", "Open connections (HTTP and WebSocket).", "",
@@ -140,6 +145,11 @@ std::string render_metrics(const registry::registry& reg,
         "", static_cast<double>(http.timeouts));
   e.add("marionette_http_bad_requests_total", "counter", "Requests refused as malformed or over a limit.", "",
         static_cast<double>(http.bad_requests));
+  for (unsigned i = 0; i < http::request_fault_kinds; ++i)
+    e.add("marionette_http_request_faults_total", "counter",
+          "HTTP requests refused for how the client sent them, per reason.",
+          fmt::format("reason=\"{}\"", http::to_string(static_cast<http::request_fault>(i))),
+          static_cast<double>(http.faults[i]));
   return e.render();
 }
 

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <optional>
 
+#include "http/fault_log.hpp"
 #include "ws/hub.hpp"
 #include "ws/session.hpp"
 
@@ -28,9 +29,24 @@ struct server::shared {
   std::string default_hub;
   std::atomic<uint64_t> connections{0}, accepted{0}, refused{0}, requests{0}, timeouts{0}, bad_requests{0};
   std::atomic<uint64_t> by_class[6] = {};
+  std::atomic<uint64_t> faults[request_fault_kinds] = {};
+  fault_log fault_logs[request_fault_kinds];
   std::atomic<bool> stopping{false};
 
   explicit shared(config::server_settings s) : settings(std::move(s)), files(settings.web_root) {}
+
+  // Counts a refused request of `peer` and logs it (rate-limited per kind).
+  void faulted(request_fault f, const std::string& peer, std::string_view detail) {
+    const auto i = static_cast<unsigned>(f);
+    faults[i].fetch_add(1, std::memory_order_relaxed);
+    const auto left_out = fault_logs[i].admit(fault_log::monotonic_now());
+    if (!left_out) return;
+    if (*left_out == 0)
+      spdlog::warn("HTTP client {}: {} ({})", peer, to_string(f), detail);
+    else
+      spdlog::warn("HTTP client {}: {} ({}); {} more like it not logged", peer, to_string(f), detail,
+                   *left_out);
+  }
 
   // Counts the connection while the returned token lives.
   static std::shared_ptr<void> token(const std::shared_ptr<shared>& self) {
@@ -39,7 +55,28 @@ struct server::shared {
   }
 };
 
+std::string_view to_string(request_fault f) {
+  switch (f) {
+    case request_fault::read_timeout:
+      return "read_timeout";
+    case request_fault::header_too_large:
+      return "header_too_large";
+    case request_fault::body_too_large:
+      return "body_too_large";
+    case request_fault::malformed:
+      return "malformed";
+  }
+  return "unknown";
+}
+
 namespace {
+
+std::string peer_address(const tcp::socket& socket) {
+  beast::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  if (ec) return "(unknown peer)";
+  return endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+}
 
 std::chrono::steady_clock::duration seconds(double s) {
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
@@ -57,7 +94,10 @@ bool constant_time_equal(std::string_view a, std::string_view b) {
 class http_session : public std::enable_shared_from_this<http_session> {
  public:
   http_session(tcp::socket&& socket, std::shared_ptr<server::shared> state)
-      : stream_(std::move(socket)), state_(std::move(state)), token_(server::shared::token(state_)) {}
+      : stream_(std::move(socket)),
+        state_(std::move(state)),
+        token_(server::shared::token(state_)),
+        peer_(peer_address(stream_.socket())) {}
 
   void run() {
     asio::dispatch(stream_.get_executor(),
@@ -78,8 +118,14 @@ class http_session : public std::enable_shared_from_this<http_session> {
     if (ec == beast_http::error::end_of_stream || ec == asio::error::connection_reset) return shutdown();
     if (ec == beast::error::timeout) {
       state_->timeouts.fetch_add(1);
-      spdlog::debug("closing an HTTP connection that did not send a whole request within {} s",
-                    state_->settings.read_timeout);
+      // A keep-alive connection that stays quiet is closed as usual; one that started a request
+      // and did not finish it in time is a slow (or slowloris) client.
+      if (parser_->got_some() || buffer_.size() > 0)
+        state_->faulted(request_fault::read_timeout, peer_,
+                        fmt::format("no whole request within {} s", state_->settings.read_timeout));
+      else
+        spdlog::debug("closing an idle HTTP connection of {} after {} s", peer_,
+                      state_->settings.read_timeout);
       return shutdown();
     }
     if (ec) {
@@ -87,13 +133,20 @@ class http_session : public std::enable_shared_from_this<http_session> {
       version_ = 11;
       head_ = false;
       keep_alive_ = false;
-      if (ec == beast_http::error::body_limit)
+      if (ec == beast_http::error::body_limit) {
+        state_->faulted(request_fault::body_too_large, peer_,
+                        fmt::format("over {} bytes", state_->settings.max_body_bytes));
         return send(error_response(status::payload_too_large, "request body too large",
                                    fmt::format("the limit is {} bytes", state_->settings.max_body_bytes)));
-      if (ec == beast_http::error::header_limit)
+      }
+      if (ec == beast_http::error::header_limit) {
+        state_->faulted(request_fault::header_too_large, peer_,
+                        fmt::format("over {} bytes", state_->settings.max_header_bytes));
         return send(error_response(status::request_header_fields_too_large, "request header too large",
                                    fmt::format("the limit is {} bytes", state_->settings.max_header_bytes)));
+      }
       if (ec == asio::error::operation_aborted || ec == asio::error::eof) return shutdown();
+      state_->faulted(request_fault::malformed, peer_, ec.message());
       return send(error_response(status::bad_request, "malformed HTTP request", ec.message()));
     }
     handle(std::make_shared<request>(parser_->release()));
@@ -222,6 +275,7 @@ class http_session : public std::enable_shared_from_this<http_session> {
   std::optional<beast_http::request_parser<beast_http::string_body>> parser_;
   std::shared_ptr<server::shared> state_;
   std::shared_ptr<void> token_;
+  std::string peer_;  // "address:port", for the log
   std::shared_ptr<response> out_;
   unsigned served_ = 0;
   unsigned version_ = 11;
@@ -322,6 +376,7 @@ server_stats server::stats() const {
   s.responses_5xx = state_->by_class[5].load();
   s.timeouts = state_->timeouts.load();
   s.bad_requests = state_->bad_requests.load();
+  for (unsigned i = 0; i < request_fault_kinds; ++i) s.faults[i] = state_->faults[i].load();
   return s;
 }
 

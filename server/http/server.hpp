@@ -22,6 +22,17 @@ class hub;
 
 namespace marionette::http {
 
+// A request the server refused because of how the client sent it (counted per kind, and logged
+// at warn level, rate-limited).
+enum class request_fault : unsigned {
+  read_timeout,      // part of a request, then too slow for server.read_timeout (slowloris)
+  header_too_large,  // headers over server.max_header_bytes (431)
+  body_too_large,    // a body over server.max_body_bytes (413)
+  malformed,         // not HTTP (400)
+};
+inline constexpr unsigned request_fault_kinds = 4;
+std::string_view to_string(request_fault f);
+
 struct server_stats {
   uint64_t connections = 0;       // open now (HTTP and WebSocket)
   uint64_t accepted = 0;          // since start
@@ -30,6 +41,7 @@ struct server_stats {
   uint64_t responses_2xx = 0, responses_3xx = 0, responses_4xx = 0, responses_5xx = 0;
   uint64_t timeouts = 0;      // connections closed for a request read that took too long
   uint64_t bad_requests = 0;  // unparseable or over a limit
+  uint64_t faults[request_fault_kinds] = {};
 };
 
 class server {

@@ -9,6 +9,20 @@
 
 namespace marionette::ws {
 
+std::string_view to_string(client_fault f) {
+  switch (f) {
+    case client_fault::message_too_big:
+      return "message_too_big";
+    case client_fault::invalid_utf8:
+      return "invalid_utf8";
+    case client_fault::protocol_violation:
+      return "protocol_violation";
+    case client_fault::handshake_failed:
+      return "handshake_failed";
+  }
+  return "unknown";
+}
+
 hub::hub(std::string pipeline, config::websocket_settings settings)
     : pipeline_(std::move(pipeline)), settings_(settings) {}
 
@@ -158,6 +172,18 @@ void hub::close_all() {
   for (const auto& s : everyone) s->close_going_away();
 }
 
+void hub::client_faulted(client_fault f, const std::string& peer, std::string_view detail) {
+  const auto i = static_cast<unsigned>(f);
+  faults_[i].fetch_add(1, std::memory_order_relaxed);
+  const auto left_out = fault_logs_[i].admit(http::fault_log::monotonic_now());
+  if (!left_out) return;
+  if (*left_out == 0)
+    spdlog::warn("[{}] WebSocket client {} closed: {} ({})", pipeline_, peer, to_string(f), detail);
+  else
+    spdlog::warn("[{}] WebSocket client {} closed: {} ({}); {} more like it not logged", pipeline_, peer,
+                 to_string(f), detail, *left_out);
+}
+
 hub_stats hub::stats() const {
   hub_stats s;
   {
@@ -171,6 +197,7 @@ hub_stats hub::stats() const {
   s.queue_dropped = queue_dropped.load();
   s.stalled_closed = stalled_closed.load();
   s.messages_encoded = encoded_.load();
+  for (unsigned i = 0; i < client_fault_kinds; ++i) s.faults[i] = faults_[i].load();
   return s;
 }
 

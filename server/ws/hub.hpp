@@ -15,11 +15,22 @@
 #include <vector>
 
 #include "config/config.hpp"
+#include "http/fault_log.hpp"
 #include "ws/encode.hpp"
 
 namespace marionette::ws {
 
 class session;
+
+// Why a client was cut off for what it sent (counted per kind, one warn line each, rate-limited).
+enum class client_fault : unsigned {
+  message_too_big,     // a message over websocket.read_message_max (closed with 1009)
+  invalid_utf8,        // a text message that is not UTF-8 (closed with 1007)
+  protocol_violation,  // any other frame the protocol forbids (closed with 1002)
+  handshake_failed,    // an upgrade request Beast refused
+};
+inline constexpr unsigned client_fault_kinds = 4;
+std::string_view to_string(client_fault f);
 
 struct hub_stats {
   uint64_t clients = 0;
@@ -29,6 +40,7 @@ struct hub_stats {
   uint64_t queue_dropped = 0;   // gesture/other messages dropped from a full client queue
   uint64_t stalled_closed = 0;  // clients closed because a write stayed blocked
   uint64_t messages_encoded = 0;
+  uint64_t faults[client_fault_kinds] = {};  // clients closed per client_fault
 };
 
 class hub {
@@ -51,6 +63,8 @@ class hub {
   void sweep(double now);
   // [any-thread] Sends every client a close frame (going away) at shutdown.
   void close_all();
+  // [any-thread] A client at `peer` was closed for `f`: counts it and logs it (rate-limited).
+  void client_faulted(client_fault f, const std::string& peer, std::string_view detail);
 
   hub_stats stats() const;
 
@@ -68,6 +82,8 @@ class hub {
   std::vector<std::weak_ptr<session>> sessions_;
   const mar_skeleton* skeleton_ = nullptr;
   std::atomic<uint64_t> connected_total_{0}, encoded_{0};
+  std::atomic<uint64_t> faults_[client_fault_kinds] = {};
+  http::fault_log fault_logs_[client_fault_kinds];
   pose_encoder poses_;  // pipeline thread only
 };
 

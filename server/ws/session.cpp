@@ -4,8 +4,9 @@
 
 #include <boost/asio/post.hpp>
 #include <chrono>
-#include <nlohmann/json.hpp>
+#include <optional>
 
+#include "ws/control_message.hpp"
 #include "ws/hub.hpp"
 
 namespace marionette::ws {
@@ -18,11 +19,30 @@ double monotonic_now() {
   using namespace std::chrono;
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
+
+std::string peer_of(const boost::asio::ip::tcp::socket& socket) {
+  beast::error_code ec;
+  const auto endpoint = socket.remote_endpoint(ec);
+  if (ec) return "(unknown peer)";
+  return endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
+}
+
+// What a read or handshake error says about the client, if it is the client's fault.
+std::optional<client_fault> fault_of(beast::error_code ec) {
+  if (ec == websocket::error::message_too_big) return client_fault::message_too_big;
+  if (ec == websocket::error::bad_frame_payload || ec == websocket::error::bad_close_payload)
+    return client_fault::invalid_utf8;
+  if (ec == websocket::condition::protocol_violation) return client_fault::protocol_violation;
+  if (ec == websocket::condition::handshake_failed) return client_fault::handshake_failed;
+  return std::nullopt;
+}
 }  // namespace
 
 session::session(boost::asio::ip::tcp::socket&& socket, hub& owner, unsigned topics,
                  std::shared_ptr<void> token)
-    : ws_(std::move(socket)), hub_(owner), topics_(topics), token_(std::move(token)) {}
+    : ws_(std::move(socket)), hub_(owner), topics_(topics), token_(std::move(token)) {
+  peer_ = peer_of(beast::get_lowest_layer(ws_).socket());
+}
 
 session::~session() = default;
 
@@ -73,7 +93,7 @@ void session::refuse(http::response res) {
 }
 
 void session::on_accept(beast::error_code ec) {
-  if (ec) return finish(ec.message().c_str());
+  if (ec) return finish(ec);
   joined_ = true;
   hub_.join(shared_from_this());
   do_read();
@@ -84,7 +104,7 @@ void session::do_read() {
 }
 
 void session::on_read(beast::error_code ec, std::size_t) {
-  if (ec) return finish(ec.message().c_str());
+  if (ec) return finish(ec);
   const std::string text = beast::buffers_to_string(read_buffer_.data());
   read_buffer_.consume(read_buffer_.size());
   handle_control(text);
@@ -92,30 +112,12 @@ void session::on_read(beast::error_code ec, std::size_t) {
 }
 
 void session::handle_control(const std::string& text) {
-  const auto reply = [this](const nlohmann::json& j) {
-    offer(
-        std::make_shared<const std::string>(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)),
-        false);
-  };
-  nlohmann::json msg = nlohmann::json::parse(text, nullptr, false);
-  if (msg.is_discarded() || !msg.is_object() || !msg.contains("type") || !msg["type"].is_string())
-    return reply(
-        {{"type", "error"}, {"error", "invalid control message"}, {"detail", "expected {\"type\": ...}"}});
-  const std::string type = msg["type"].get<std::string>();
-  if (type == "ping") return reply({{"type", "pong"}, {"t", msg.value("t", nlohmann::json(nullptr))}});
-  if (type == "subscribe") {
-    std::string joined, error;
-    if (msg.contains("topics") && msg["topics"].is_array()) {
-      for (const auto& t : msg["topics"])
-        if (t.is_string()) joined += (joined.empty() ? "" : ",") + t.get<std::string>();
-    }
-    unsigned topics = 0;
-    if (!parse_topics(joined, topics, error))
-      return reply({{"type", "error"}, {"error", "invalid topics"}, {"detail", error}});
-    topics_ = topics;
-    return reply({{"type", "subscribed"}, {"topics", topics_to_string(topics)}});
-  }
-  reply({{"type", "error"}, {"error", "unknown control message"}, {"detail", type}});
+  const control_parse_result parsed = parse_control_message(text);
+  if (const auto* refused = std::get_if<control_refusal>(&parsed))
+    return offer(std::make_shared<const std::string>(reply_text(*refused)), false);
+  const auto& command = std::get<control_command>(parsed);
+  if (command.kind == control_kind::subscribe) topics_ = command.topics;
+  offer(std::make_shared<const std::string>(reply_text(command)), false);
 }
 
 void session::offer(std::shared_ptr<const std::string> text, bool is_pose) {
@@ -198,7 +200,7 @@ void session::close_going_away() {
   });
 }
 
-void session::finish(const char* why) {
+void session::finish(beast::error_code ec) {
   if (finished_.exchange(true)) return;
   {
     std::lock_guard lock(mutex_);
@@ -206,7 +208,10 @@ void session::finish(const char* why) {
     queue_.clear();
     pending_pose_.reset();
   }
-  spdlog::debug("ws client left: {}", why);
+  if (const auto fault = fault_of(ec))
+    hub_.client_faulted(*fault, peer_, ec.message());
+  else
+    spdlog::debug("ws client {} left: {}", peer_, ec.message());
   if (joined_) hub_.leave(this);
 }
 

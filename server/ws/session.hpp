@@ -52,11 +52,12 @@ class session : public std::enable_shared_from_this<session> {
   void handle_control(const std::string& text);
   void do_write();
   void on_write(boost::beast::error_code ec, std::size_t bytes);
-  void finish(const char* why);
+  void finish(boost::beast::error_code ec);
   void refuse(http::response res);
 
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   hub& hub_;
+  std::string peer_;  // "address:port", for the log
   std::atomic<unsigned> topics_;
   std::shared_ptr<void> token_;
   pose_encoding encoding_ = pose_encoding::json;

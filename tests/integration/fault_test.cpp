@@ -1,7 +1,9 @@
 // Faults against the real daemon with the real recognizer and synthesizer: kill -9 in the middle
 // of a stream of template and mapping writes loses no acknowledged write and leaves no
 // half-written file; a WebSocket client sending an oversized frame or invalid UTF-8 is closed with
-// the right code while another client keeps receiving poses.
+// the right code while another client keeps receiving poses; each bad WebSocket or HTTP client is
+// counted in /metrics by reason and logged at warn level naming it, and a flood of them writes a
+// bounded number of lines.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -262,6 +264,34 @@ bool receives_poses(ws_client& c, int n) {
   return true;
 }
 
+double ws_fault_count(uint16_t port, const std::string& reason) {
+  return metric_value(http_get(port, "/metrics").body, "marionette_ws_client_faults_total",
+                      {"pipeline=\"default\"", "reason=\"" + reason + "\""})
+      .value_or(-1);
+}
+
+double http_fault_count(uint16_t port, const std::string& reason) {
+  return metric_value(http_get(port, "/metrics").body, "marionette_http_request_faults_total",
+                      {"reason=\"" + reason + "\""})
+      .value_or(-1);
+}
+
+// The daemon's warn lines that contain `needle`.
+std::vector<std::string> warn_lines(const daemon_process& d, const std::string& needle) {
+  std::vector<std::string> out;
+  std::istringstream lines(d.stderr_text());
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("[warning]") != std::string::npos && line.find(needle) != std::string::npos)
+      out.push_back(line);
+  return out;
+}
+
+// The "address:port" the daemon sees for a client's socket.
+std::string peer_name(boost::asio::ip::tcp::socket& s) {
+  const auto e = s.local_endpoint();
+  return e.address().to_string() + ":" + std::to_string(e.port());
+}
+
 }  // namespace
 
 TEST(Fault, AHundredMegabyteFrameIsClosedWith1009WhileOthersAreServed) {
@@ -284,11 +314,18 @@ TEST(Fault, AHundredMegabyteFrameIsClosedWith1009WhileOthersAreServed) {
   }
   ASSERT_TRUE(big.close_code());
   EXPECT_EQ(*big.close_code(), 1009u);
+  const std::string big_peer = peer_name(big.socket());
   // The rest of the 100 MB: discarded or refused by the daemon, bounded by the send timeout.
   const std::string chunk(1024 * 1024, 'a');
   for (int i = 0; i < 100 && !ec; ++i) boost::asio::write(big.socket(), boost::asio::buffer(chunk), ec);
   EXPECT_TRUE(receives_poses(bystander, 20));
   EXPECT_EQ(http_get(d.port(), "/api/health").status, 200u);
+  // Counted by reason, and one warn line that names the client.
+  EXPECT_TRUE(eventually([&] { return ws_fault_count(d.port(), "message_too_big") == 1; }));
+  EXPECT_EQ(ws_fault_count(d.port(), "invalid_utf8"), 0);
+  const auto lines = warn_lines(d, "message_too_big");
+  ASSERT_EQ(lines.size(), 1u) << d.stderr_text();
+  EXPECT_NE(lines[0].find("WebSocket client " + big_peer + " closed"), std::string::npos) << lines[0];
 }
 
 TEST(Fault, InvalidUtf8IsClosedWith1007WhileOthersAreServed) {
@@ -303,10 +340,92 @@ TEST(Fault, InvalidUtf8IsClosedWith1007WhileOthersAreServed) {
   ASSERT_TRUE(bad.close_code());
   EXPECT_EQ(*bad.close_code(), 1007u);
   EXPECT_TRUE(receives_poses(bystander, 20));
+  EXPECT_TRUE(eventually([&] { return ws_fault_count(d.port(), "invalid_utf8") == 1; }));
+  EXPECT_EQ(ws_fault_count(d.port(), "message_too_big"), 0);
+  EXPECT_EQ(warn_lines(d, "invalid_utf8").size(), 1u) << d.stderr_text();
   // And a well-formed client after it is served as usual.
   ws_client next(d.port(), "/ws?topics=pose");
   ASSERT_TRUE(next.read_json(3000ms));
   EXPECT_TRUE(receives_poses(next, 5));
+}
+
+TEST(Fault, AFloodOfBadClientsIsCountedInFullAndLoggedInAFewLines) {
+  daemon_process d(test_stream_config());
+  ws_client bystander(d.port(), "/ws?topics=pose");
+  ASSERT_TRUE(bystander.read_json(3000ms));
+  // 40 clients, one after the other, each closed with 1007; the bystander is read in between so
+  // its socket never fills.
+  constexpr int flood = 40;
+  for (int i = 0; i < flood; ++i) {
+    ws_client bad(d.port(), "/ws?topics=gesture");
+    ASSERT_TRUE(bad.read_json(3000ms));
+    bad.send("\xff\xfe");
+    while (bad.read(3000ms)) {
+    }
+    ASSERT_TRUE(bad.close_code()) << i;
+    EXPECT_EQ(*bad.close_code(), 1007u);
+    if (i % 10 == 9) EXPECT_TRUE(receives_poses(bystander, 2)) << i;
+  }
+  EXPECT_TRUE(eventually([&] { return ws_fault_count(d.port(), "invalid_utf8") == flood; }));
+  // The first 10 faults of a kind are logged, then one line per 10 s: well within a minute of
+  // the flood, at most 10 + 6 lines.
+  const size_t lines = warn_lines(d, "invalid_utf8").size();
+  EXPECT_GE(lines, 10u);
+  EXPECT_LE(lines, 16u);
+  EXPECT_TRUE(receives_poses(bystander, 10));
+}
+
+TEST(Fault, SlowOverlongAndMalformedHttpRequestsAreCountedAndLoggedWhileOthersAreServed) {
+  json cfg = test_config(json::array());
+  cfg["server"]["read_timeout"] = 1.0;
+  cfg["server"]["max_header_bytes"] = 4096;
+  cfg["server"]["max_body_bytes"] = 1024;
+  daemon_process d(cfg);
+  for (const char* reason : {"read_timeout", "header_too_large", "body_too_large", "malformed"})
+    EXPECT_EQ(http_fault_count(d.port(), reason), 0) << reason;
+  // A slowloris client: half a header, then silence. Others are served while it hangs on.
+  boost::asio::io_context ioc;
+  boost::asio::ip::tcp::socket slow(ioc);
+  slow.connect({boost::asio::ip::make_address("127.0.0.1"), d.port()});
+  boost::asio::write(slow,
+                     boost::asio::buffer(std::string("GET /api/health HTTP/1.1\r\nHost: x\r\nX-Slow: ")));
+  const std::string slow_peer = peer_name(slow);
+  // And an idle keep-alive connection, which times out too but is no fault.
+  boost::asio::ip::tcp::socket idle(ioc);
+  idle.connect({boost::asio::ip::make_address("127.0.0.1"), d.port()});
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(http_get(d.port(), "/api/health").status, 200u);
+  EXPECT_EQ(
+      raw_exchange(d.port(), "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(8192, 'a') + "\r\n\r\n")
+          .rfind("HTTP/1.1 431 ", 0),
+      0u);
+  const std::string body(4096, ' ');
+  EXPECT_EQ(
+      http_request(d.port(), "POST", "/api/templates", body, {{"Content-Type", "application/json"}}).status,
+      413u);
+  EXPECT_EQ(raw_exchange(d.port(), "NOT HTTP AT ALL\r\n\r\n").rfind("HTTP/1.1 400 ", 0), 0u);
+  EXPECT_TRUE(eventually([&] { return http_fault_count(d.port(), "read_timeout") == 1; }, 10000ms));
+  EXPECT_EQ(http_fault_count(d.port(), "header_too_large"), 1);
+  EXPECT_EQ(http_fault_count(d.port(), "body_too_large"), 1);
+  EXPECT_EQ(http_fault_count(d.port(), "malformed"), 1);
+  // Both connections were closed by the read timeout; only the slow one is a fault.
+  for (auto* s : {&slow, &idle}) {
+    timeval receive_timeout{10, 0};
+    ::setsockopt(s->native_handle(), SOL_SOCKET, SO_RCVTIMEO, &receive_timeout, sizeof receive_timeout);
+    char byte;
+    boost::system::error_code ec;
+    EXPECT_EQ(s->read_some(boost::asio::buffer(&byte, 1), ec), 0u);
+    EXPECT_EQ(ec, boost::asio::error::eof);
+  }
+  EXPECT_NE(http_get(d.port(), "/metrics").body.find("marionette_http_timeouts_total 2\n"),
+            std::string::npos);
+  EXPECT_EQ(http_fault_count(d.port(), "read_timeout"), 1);
+  const auto slow_lines = warn_lines(d, "read_timeout");
+  ASSERT_EQ(slow_lines.size(), 1u) << d.stderr_text();
+  EXPECT_NE(slow_lines[0].find("HTTP client " + slow_peer + ": read_timeout"), std::string::npos)
+      << slow_lines[0];
+  for (const char* reason : {"header_too_large", "body_too_large", "malformed"})
+    EXPECT_EQ(warn_lines(d, reason).size(), 1u) << reason << "\n" << d.stderr_text();
+  EXPECT_EQ(http_get(d.port(), "/api/health").status, 200u);
 }
 
 TEST(Fault, ASensorThatDisconnectsMidLineIsCountedAndTheNextConnectionIsRead) {

@@ -33,28 +33,6 @@ source_settings source_settings::from_json(const nlohmann::json& params) {
   return s;
 }
 
-host_port host_port::parse(const std::string& text, const char* field) {
-  const std::size_t colon = text.rfind(':');
-  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size())
-    throw sdk::bad_params(std::string(field) + ": expected \"host:port\", got \"" + text + "\"");
-  host_port hp;
-  hp.host = text.substr(0, colon);
-  if (hp.host.size() >= 2 && hp.host.front() == '[' && hp.host.back() == ']')
-    hp.host = hp.host.substr(1, hp.host.size() - 2);
-  const std::string port = text.substr(colon + 1);
-  unsigned long value = 0;
-  std::size_t used = 0;
-  try {
-    value = std::stoul(port, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != port.size() || value > 65535)
-    throw sdk::bad_params(std::string(field) + ": port \"" + port + "\" is not a number from 0 to 65535");
-  hp.port = static_cast<uint16_t>(value);
-  return hp;
-}
-
 void io_thread::start() {
   if (thread_.joinable()) return;
   io_.restart();

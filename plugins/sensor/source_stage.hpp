@@ -5,6 +5,7 @@
 #include "sensor/recorder.hpp"
 #include "sensor/sample_parser.hpp"
 
+#include <marionette/host_port.hpp>
 #include <marionette/sdk.hpp>
 
 #include <boost/asio/executor_work_guard.hpp>
@@ -39,12 +40,7 @@ struct source_settings {
   static source_settings from_json(const nlohmann::json& params);
 };
 
-// "host:port", "[v6addr]:port"; throws sdk::bad_params naming field when malformed.
-struct host_port {
-  std::string host;
-  uint16_t port = 0;
-  static host_port parse(const std::string& text, const char* field);
-};
+using sdk::host_port;  // "host:port" params (api/marionette/host_port.hpp)
 
 // Runs one io_context on one thread, from start() to stop(). Thread-safe: start/stop on the
 // control thread, context() used by handlers on the I/O thread.

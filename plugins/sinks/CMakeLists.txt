@@ -18,7 +18,6 @@ target_include_directories(marionette_sinks_formats PUBLIC ${CMAKE_CURRENT_SOURC
 target_link_libraries(marionette_sinks_formats PUBLIC marionette::api fmt::fmt nlohmann_json::nlohmann_json)
 
 add_library(marionette_sinks_core STATIC
-  host_port.cpp
   vmc_sink.cpp
   mqtt_client.cpp
   mqtt_params.cpp

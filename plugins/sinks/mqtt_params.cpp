@@ -1,6 +1,6 @@
 #include "sinks/mqtt_params.hpp"
 
-#include "sinks/host_port.hpp"
+#include <marionette/host_port.hpp>
 
 #include <marionette/sdk.hpp>
 
@@ -8,7 +8,8 @@ namespace marionette::sinks {
 
 mqtt_settings mqtt_settings_from_json(const nlohmann::json& params) {
   mqtt_settings s;
-  const host_port broker = host_port::parse(params.value("broker", std::string("127.0.0.1:1883")), "broker");
+  const sdk::host_port broker =
+      sdk::host_port::parse(params.value("broker", std::string("127.0.0.1:1883")), "broker");
   if (broker.port == 0) throw sdk::bad_params("broker: port must not be 0");
   s.host = broker.host;
   s.port = broker.port;

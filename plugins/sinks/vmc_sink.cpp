@@ -1,6 +1,6 @@
 #include "sinks/vmc_sink.hpp"
 
-#include "sinks/host_port.hpp"
+#include <marionette/host_port.hpp>
 #include "sinks/vmc_frame.hpp"
 
 #include <boost/asio/ip/address.hpp>
@@ -13,7 +13,8 @@ namespace asio = boost::asio;
 using asio::ip::udp;
 
 vmc_sink::vmc_sink(sdk::host_ref host, const nlohmann::json& params) : stage(host), socket_(io_) {
-  const host_port target = host_port::parse(params.value("target", std::string("127.0.0.1:39539")), "target");
+  const sdk::host_port target =
+      sdk::host_port::parse(params.value("target", std::string("127.0.0.1:39539")), "target");
   if (target.port == 0) throw sdk::bad_params("target: port must not be 0");
   target_host_ = target.host;
   target_port_ = target.port;

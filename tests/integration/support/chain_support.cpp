@@ -132,29 +132,62 @@ std::vector<std::string> split_fields(const std::string& line) {
   return out;
 }
 
+// Angular rate columns: gx, gy, gz with any unit suffix.
+bool is_gyro_column(const std::string& name) {
+  return name.size() >= 2 && name[0] == 'g' && (name[1] == 'x' || name[1] == 'y' || name[1] == 'z');
+}
+
 }  // namespace chain_support_detail
 
 using chain_support_detail::fmt_number;
+using chain_support_detail::is_gyro_column;
 using chain_support_detail::split_fields;
 
-csv_recording faster_recording(const csv_recording& rec, double factor) {
+csv_recording faster_recording(const csv_recording& rec, double factor, double from, double to) {
   const std::vector<std::string> names = split_fields(rec.header);
   std::vector<bool> gyro(names.size(), false);
-  for (size_t i = 0; i < names.size(); ++i)
-    gyro[i] = names[i].size() >= 2 && names[i][0] == 'g' &&
-              (names[i][1] == 'x' || names[i][1] == 'y' || names[i][1] == 'z');
+  for (size_t i = 0; i < names.size(); ++i) gyro[i] = is_gyro_column(names[i]);
   csv_recording out;
   out.header = rec.header;
-  const double t0 = rec.t.empty() ? 0.0 : rec.t.front();
+  const double saved = (to - from) * (1.0 - 1.0 / factor);
   for (size_t k = 0; k < rec.lines.size(); ++k) {
+    if (rec.t[k] < from) {
+      out.t.push_back(rec.t[k]);
+      out.lines.push_back(rec.lines[k]);
+      continue;
+    }
+    const bool inside = rec.t[k] < to;
     std::vector<std::string> f = split_fields(rec.lines[k]);
-    const double t = t0 + (rec.t[k] - t0) / factor;
+    const double t = inside ? from + (rec.t[k] - from) / factor : rec.t[k] - saved;
     f[0] = fmt_number(t);
-    for (size_t i = 1; i < f.size() && i < gyro.size(); ++i)
+    for (size_t i = 1; inside && i < f.size() && i < gyro.size(); ++i)
       if (gyro[i]) f[i] = fmt_number(std::stod(f[i]) * factor);
     std::string line = f[0];
     for (size_t i = 1; i < f.size(); ++i) line += "," + f[i];
-    out.t.push_back(t);
+    out.t.push_back(std::stod(f[0]));  // the time as written
+    out.lines.push_back(line);
+  }
+  return out;
+}
+
+csv_recording held_still_after(const csv_recording& rec, double cut, double until) {
+  csv_recording out;
+  out.header = rec.header;
+  for (size_t k = 0; k < rec.lines.size() && rec.t[k] < cut; ++k) {
+    out.t.push_back(rec.t[k]);
+    out.lines.push_back(rec.lines[k]);
+  }
+  if (out.t.size() < 2) return out;
+  const double period = (out.t.back() - out.t.front()) / double(out.t.size() - 1);
+  const std::vector<std::string> names = split_fields(rec.header);
+  std::vector<std::string> still = split_fields(out.lines.back());
+  for (size_t i = 1; i < still.size() && i < names.size(); ++i)
+    if (is_gyro_column(names[i])) still[i] = "0";
+  for (double t = out.t.back() + period; t < until; t += period) {
+    still[0] = fmt_number(t);
+    std::string line = still[0];
+    for (size_t i = 1; i < still.size(); ++i) line += "," + still[i];
+    out.t.push_back(std::stod(still[0]));
     out.lines.push_back(line);
   }
   return out;

@@ -55,10 +55,15 @@ nlohmann::json demo_templates();
 // POST /api/templates importing `classes` (an array of exported classes); returns the status.
 unsigned import_template_classes(uint16_t port, const nlohmann::json& classes);
 
-// The same recording performed `factor` times faster: sensor time compressed about the first
-// sample and the angular rate scaled with it (columns named gx*, gy*, gz* in the header), so
-// the orientation traced is the same, only quicker.
-csv_recording faster_recording(const csv_recording& rec, double factor);
+// The same recording with the part from <= t < to performed `factor` times faster: its sensor
+// time compressed about `from` and its angular rate scaled with it (columns named gx*, gy*, gz*
+// in the header), so the orientation traced is the same, only quicker; later samples move
+// earlier by the time saved, so the rests around the part keep their pace.
+csv_recording faster_recording(const csv_recording& rec, double factor, double from, double to);
+
+// The lines of `rec` before `cut`, then the hand held still until `until`: the last of those
+// lines repeated at the recording's own sample period with zero angular rate.
+csv_recording held_still_after(const csv_recording& rec, double cut, double until);
 
 // A sensor connected to a sensor.tcp `listen` port, streaming csv lines at a multiple of their
 // own sensor-time pace (the chain runs on sensor time, so the pace only spares the queues).

@@ -41,7 +41,7 @@ const char* const schema_text = R"json({
             "stall_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 5},
             "queue_limit": {"type": "integer", "minimum": 1, "maximum": 65536, "default": 256},
             "idle_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 30},
-            "send_buffer": {"type": "integer", "minimum": 4096, "maximum": 67108864, "default": 262144}
+            "send_buffer": {"type": "integer", "minimum": 4096, "maximum": 67108864, "default": 16384}
           }
         }
       }

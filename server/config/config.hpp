@@ -24,8 +24,10 @@ struct websocket_settings {
   double stall_timeout = 5.0;             // s a write may stay blocked before the client is closed
   uint32_t queue_limit = 256;             // non-pose messages (gestures) kept per slow client
   double idle_timeout = 30.0;             // s without traffic before a ping; no pong closes
-  uint32_t send_buffer = 256 * 1024;      // kernel send buffer per client, bytes: bounds the memory
-                                          // a stalled client holds and how soon it counts as stalled
+  // Kernel send buffer per client, bytes: bounds the memory a stalled client holds, how soon it
+  // counts as stalled, and how many old poses can queue ahead of the newest (16 kB: about 16 JSON
+  // poses; a larger buffer let 1,000 clients fall seconds behind, docs/benchmarks.md).
+  uint32_t send_buffer = 16 * 1024;
 };
 
 struct server_settings {

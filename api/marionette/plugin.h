@@ -59,10 +59,10 @@ typedef struct mar_version {
 
 typedef enum mar_status {
   MAR_OK = 0,
-  MAR_DROPPED = 1,      /* the message was refused on purpose (counted as dropped, not error) */
-  MAR_ERROR = 2,        /* something failed; the error's message says what */
-  MAR_BAD_PARAMS = 3,   /* create(): the parameters are invalid */
-  MAR_UNSUPPORTED = 4   /* the request is not something this stage does */
+  MAR_DROPPED = 1,    /* the message was refused on purpose (counted as dropped, not error) */
+  MAR_ERROR = 2,      /* something failed; the error's message says what */
+  MAR_BAD_PARAMS = 3, /* create(): the parameters are invalid */
+  MAR_UNSUPPORTED = 4 /* the request is not something this stage does */
 } mar_status;
 
 /* Filled by the plugin when a call fails. message is always NUL-terminated. */
@@ -116,19 +116,19 @@ typedef struct mar_imu_sample {
 } mar_imu_sample;
 
 /* mar_motion_sample.flags */
-#define MAR_MOTION_REST 1u           /* the sensor is at rest */
-#define MAR_MOTION_MAG_USED 2u       /* the magnetometer corrected this estimate */
-#define MAR_MOTION_MAG_DISTURBED 4u  /* a magnetic disturbance is being rejected */
+#define MAR_MOTION_REST 1u          /* the sensor is at rest */
+#define MAR_MOTION_MAG_USED 2u      /* the magnetometer corrected this estimate */
+#define MAR_MOTION_MAG_DISTURBED 4u /* a magnetic disturbance is being rejected */
 
 typedef struct mar_motion_sample {
-  double t;                  /* sensor time of the sample, s */
-  mar_imu_sample imu;        /* the calibrated, filtered sample the estimate was made from */
-  double q[4];               /* orientation, sensor frame to earth frame (ENU), w x y z */
-  double euler[3];           /* roll, pitch, yaw of q, rad (aerospace ZYX sequence) */
-  double linear_accel[3];    /* gravity-free acceleration, earth frame (ENU), m/s^2 */
+  double t;                    /* sensor time of the sample, s */
+  mar_imu_sample imu;          /* the calibrated, filtered sample the estimate was made from */
+  double q[4];                 /* orientation, sensor frame to earth frame (ENU), w x y z */
+  double euler[3];             /* roll, pitch, yaw of q, rad (aerospace ZYX sequence) */
+  double linear_accel[3];      /* gravity-free acceleration, earth frame (ENU), m/s^2 */
   double linear_accel_body[3]; /* gravity-free acceleration, sensor frame, m/s^2 */
-  double gyro_bias[3];       /* current gyro bias estimate, rad/s */
-  uint32_t flags;            /* MAR_MOTION_* */
+  double gyro_bias[3];         /* current gyro bias estimate, rad/s */
+  uint32_t flags;              /* MAR_MOTION_* */
 } mar_motion_sample;
 
 typedef enum mar_gesture_kind {
@@ -146,21 +146,21 @@ typedef struct mar_gesture_candidate {
 } mar_gesture_candidate;
 
 typedef struct mar_gesture_event {
-  double t;                /* sensor time of the sample that caused the event, s */
+  double t; /* sensor time of the sample that caused the event, s */
   mar_gesture_kind kind;
-  const char* name;        /* class: matched (recognized), leading (partial), nearest (rejected);
-                              NULL for start and end */
-  double distance;         /* normalised DTW distance to that class; NaN for start and end */
-  double threshold;        /* that class's rejection threshold; NaN for start and end */
-  double start_t;          /* segment start, sensor time, s */
-  double end_t;            /* segment end (or current time while partial), s */
-  double progress;         /* partial: fraction of the template matched so far, 0..1 */
+  const char* name; /* class: matched (recognized), leading (partial), nearest (rejected);
+                       NULL for start and end */
+  double distance;  /* normalised DTW distance to that class; NaN for start and end */
+  double threshold; /* that class's rejection threshold; NaN for start and end */
+  double start_t;   /* segment start, sensor time, s */
+  double end_t;     /* segment end (or current time while partial), s */
+  double progress;  /* partial: fraction of the template matched so far, 0..1 */
   /* Variation features relative to the matched template (NaN when unknown). */
-  double speed;            /* template duration / gesture duration (1.5 = 1.5x faster) */
-  double duration;         /* gesture duration, s */
-  double amplitude;        /* gesture energy relative to the template's */
-  double orientation[3];   /* mean orientation offset from the template, roll pitch yaw, rad */
-  uint32_t sub_segments;   /* segments merged into this gesture (pauses inside it + 1) */
+  double speed;          /* template duration / gesture duration (1.5 = 1.5x faster) */
+  double duration;       /* gesture duration, s */
+  double amplitude;      /* gesture energy relative to the template's */
+  double orientation[3]; /* mean orientation offset from the template, roll pitch yaw, rad */
+  uint32_t sub_segments; /* segments merged into this gesture (pauses inside it + 1) */
   uint32_t candidate_count;
   const mar_gesture_candidate* candidates; /* nearest classes, best first */
 } mar_gesture_event;
@@ -252,7 +252,7 @@ typedef enum mar_stage_kind {
 
 typedef struct mar_stage_descriptor {
   uint32_t struct_size;
-  const char* id;            /* e.g. "sensor.tcp": unique across all plugins */
+  const char* id; /* e.g. "sensor.tcp": unique across all plugins */
   mar_stage_kind kind;
   const char* version;       /* the stage's own version, e.g. "1.2.0" */
   const char* description;   /* one line for humans */
@@ -304,7 +304,7 @@ typedef struct mar_stage_factory {
 
 /* The exported entry point. */
 typedef struct mar_plugin_entry {
-  mar_version abi;     /* MARIONETTE_ABI_MAJOR / MINOR the plugin was built against */
+  mar_version abi; /* MARIONETTE_ABI_MAJOR / MINOR the plugin was built against */
   uint32_t struct_size;
   const char* name;    /* module name, e.g. "marionette-sensors" */
   const char* version; /* module version */
@@ -323,9 +323,9 @@ typedef struct mar_plugin_entry {
 
 /* marionette.rest/1: REST resources a stage serves under /api. */
 typedef struct mar_http_request {
-  const char* method;       /* "GET", "POST", ... */
-  const char* target;       /* path and query as received */
-  const char* body;         /* not NUL-terminated; body_size bytes */
+  const char* method; /* "GET", "POST", ... */
+  const char* target; /* path and query as received */
+  const char* body;   /* not NUL-terminated; body_size bytes */
   size_t body_size;
   const char* content_type; /* "" when absent */
   uint32_t param_count;     /* route parameters, in the order of the pattern's {names} */
@@ -337,8 +337,7 @@ typedef struct mar_http_responder {
   void* context;
   /* [pipeline-thread] Answer the request; call exactly once, inside handle(). body need not be
    * NUL-terminated. Errors use the body {"error": "...", "detail": ...}. */
-  void (*respond)(void* context, int status, const char* content_type, const char* body,
-                  size_t body_size);
+  void (*respond)(void* context, int status, const char* content_type, const char* body, size_t body_size);
 } mar_http_responder;
 
 typedef struct mar_rest_route {

@@ -163,8 +163,8 @@ struct http_response {
   }
   static http_response error(int status, const std::string& error, const nlohmann::json& detail = nullptr) {
     return {status, "application/json",
-            nlohmann::json{{"error", error}, {"detail", detail}}.dump(-1, ' ', false,
-                                                                       nlohmann::json::error_handler_t::replace)};
+            nlohmann::json{{"error", error}, {"detail", detail}}.dump(
+                -1, ' ', false, nlohmann::json::error_handler_t::replace)};
   }
 };
 

@@ -166,8 +166,10 @@ void ica_stage::on_gesture(const mar_gesture_event& e) {
     player_.set_offset(-1, quat::Identity());
   }
   if (e.kind == MAR_GESTURE_PARTIAL) {
-    if (player_.playing() && (player_.tag() == mp->id || player_.tag() == "preview:" + mp->id))
-      player_.set_rate(rate);  // live modulation
+    // Live modulation of the preview this gesture started. A clip playing for a gesture already
+    // recognized belongs to an earlier segment: the next gesture's partials leave it alone.
+    if (player_.playing() && player_.tag() == "preview:" + mp->id)
+      player_.set_rate(rate);
     else if (!player_.playing())
       player_.play(std::make_shared<avatar_clip>(clip->clip), "preview:" + mp->id, e.t, rate, false);
     return;

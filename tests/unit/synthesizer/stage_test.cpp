@@ -416,6 +416,35 @@ TEST_F(SynthesizerStage, APreviewStopsWhenTheGestureIsRecognizedAsAnUnmappedClas
   EXPECT_GT(excursion(right_lower_leg, recognized, host_->poses.size()), 5.0);
 }
 
+// Partials of the next gesture arrive while the clip of the one just recognized still plays; a
+// speed of 0.5 in them must not slow that clip. Run twice, with and without such a partial: the
+// leg's poses are the same.
+TEST_F(SynthesizerStage, PartialsOfTheNextGestureLeaveAPlayingClipAlone) {
+  ASSERT_EQ(call("POST", "/api/mappings", kick_mapping).status, 201);
+  const auto run = [&](bool next_partial) {
+    rest_for(0.0, 1.0);
+    perform_gesture(1.0, 1.0);
+    gesture(MAR_GESTURE_RECOGNIZED, "kick", 2.0, 1.0, 1.0, 1.0);
+    const size_t from = host_->poses.size();
+    perform_gesture(2.0, 0.3);
+    if (next_partial) gesture(MAR_GESTURE_PARTIAL, "kick", 2.3, 2.0, 0.5, 1.0);
+    perform_gesture(2.3, 0.7);
+    EXPECT_GT(excursion(right_lower_leg, from, host_->poses.size()), 5.0) << "the kick plays";
+    std::vector<std::array<double, 4>> leg;
+    for (size_t i = from; i < host_->poses.size(); ++i) leg.push_back(host_->poses[i][right_lower_leg]);
+    return leg;
+  };
+  const auto with_partial = run(true);
+  destroy();
+  host_->poses.clear();
+  host_->times.clear();
+  create();
+  const auto without = run(false);
+  ASSERT_EQ(with_partial.size(), without.size());
+  for (size_t i = 0; i < without.size(); ++i)
+    for (int k = 0; k < 4; ++k) ASSERT_NEAR(with_partial[i][k], without[i][k], 1e-12) << "pose " << i;
+}
+
 TEST_F(SynthesizerStage, IdleTickEmitsWhenNoMotionComes) {
   host_->clock = 10.0;
   stage_->tick(stage_, 10.0);

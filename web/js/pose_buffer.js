@@ -20,8 +20,10 @@ export class pose_buffer {
 
   push(frame, now_s) {
     const last = this.frames_[this.frames_.length - 1];
-    if (last && frame.t < last.t - 1.0) this.clear();  // a new session: time went back
-    if (last && frame.t <= last.t) return;              // duplicate or reordered: keep order
+    // Frames come in order over one WebSocket, so time going back means a new timeline: the
+    // sensor (or a replay) started again, or idle frames ran ahead of the first sample.
+    if (last && frame.t < last.t) this.clear();
+    else if (last && frame.t === last.t) return;  // a duplicate
     const q = {};
     for (const [name, v] of Object.entries(frame.q || {})) q[name] = new THREE.Quaternion(v[0], v[1], v[2], v[3]);
     const root = frame.root ? new THREE.Vector3(frame.root[0], frame.root[1], frame.root[2]) : null;

@@ -389,6 +389,41 @@ TEST_F(SynthesizerStage, RecognizedGestureMovesTheMappedJointsAndFasterIsDiffere
     }
 }
 
+// The amplitude feature scales the gesture's components in the synthesis (a mapping with the
+// amplitude modulation on): the same gesture recognized with amplitude 2 instead of 1 moves the
+// mapped leg measurably differently, and the unmapped bones not at all.
+TEST_F(SynthesizerStage, AStrongerGestureChangesTheMappedJointsMotion) {
+  ASSERT_EQ(call("POST", "/api/mappings", kick_mapping).status, 201);
+  const auto run = [&](double amplitude) {
+    rest_for(0.0, 1.0);
+    perform_gesture(1.0, 1.0);
+    gesture(MAR_GESTURE_RECOGNIZED, "kick", 2.0, 1.0, 1.0, amplitude);
+    const size_t from = host_->poses.size();
+    rest_for(2.0, 3.0);
+    return std::vector<std::vector<std::array<double, 4>>>(host_->poses.begin() + long(from),
+                                                           host_->poses.end());
+  };
+  const auto normal = run(1.0);
+  destroy();
+  host_->poses.clear();
+  host_->times.clear();
+  create();
+  const auto stronger = run(2.0);
+  ASSERT_EQ(normal.size(), stronger.size());
+  const auto apart = [&](int bone) {
+    double worst = 0.0;
+    for (size_t i = 0; i < normal.size(); ++i) {
+      const auto& a = normal[i][bone];
+      const auto& b = stronger[i][bone];
+      worst = std::max(worst, rotation_distance(quat(a[0], a[1], a[2], a[3]), quat(b[0], b[1], b[2], b[3])));
+    }
+    return worst * deg_per_rad;
+  };
+  const double leg = std::max(apart(right_upper_leg), apart(right_lower_leg));
+  EXPECT_GT(leg, 2.0) << "the right leg's motion differs by " << leg << " degrees at most";
+  EXPECT_LT(apart(left_upper_leg), 1e-9);  // not mapped
+}
+
 // Partials that lead with a mapped class start its clip early; when the gesture is then
 // recognized as a class with no mapping, that preview stops and the leg returns to rest.
 TEST_F(SynthesizerStage, APreviewStopsWhenTheGestureIsRecognizedAsAnUnmappedClass) {

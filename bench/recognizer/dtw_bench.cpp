@@ -94,7 +94,7 @@ void BM_live_sample_50_templates(benchmark::State& state) {
   std::mt19937 rng(2);
   std::vector<gesture_class> classes(10);
   for (std::size_t c = 0; c < classes.size(); ++c) {
-    classes[c].name = "c" + std::to_string(c);
+    classes[c].name = std::string("c").append(std::to_string(c));  // not "c" + ...: gcc 12 -Wrestrict
     for (int e = 0; e < 5; ++e) {
       gesture_example ex;
       ex.id = std::to_string(e);

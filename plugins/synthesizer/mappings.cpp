@@ -176,7 +176,8 @@ const mapping* mapping_store::for_gesture(const std::string& gesture) const {
 
 std::string mapping_store::next_id() const {
   for (int i = 1;; ++i) {
-    const std::string id = "m" + std::to_string(i);
+    std::string id = "m";  // appended, not "m" + ...: gcc 12 warns falsely (-Wrestrict) on that
+    id += std::to_string(i);
     if (!mappings_.count(id)) return id;
   }
 }

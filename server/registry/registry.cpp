@@ -193,6 +193,12 @@ const module_record& registry::add_static(const mar_plugin_entry* entry, std::st
 void registry::scan(const std::vector<std::filesystem::path>& dirs) {
   for (const auto& dir : dirs) {
     std::error_code ec;
+    // --plugin-dir often names the config's own directory again; its modules load once.
+    const auto canonical = std::filesystem::weakly_canonical(dir, ec);
+    if (!ec && !scanned_dirs_.insert(canonical).second) {
+      spdlog::debug("plugin directory {} already scanned", dir.string());
+      continue;
+    }
     if (!std::filesystem::is_directory(dir, ec)) {
       module_record& m = create_record(dir.string());
       m.status = module_status::not_found;

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -76,8 +77,8 @@ class registry {
   registry(const registry&) = delete;
   registry& operator=(const registry&) = delete;
 
-  // Loads every *.so in each directory (sorted by name). A missing directory is recorded as a
-  // module with status not_found.
+  // Loads every *.so in each directory (sorted by name); a directory already scanned (by its
+  // canonical path) is skipped. A missing directory is recorded as a module with status not_found.
   void scan(const std::vector<std::filesystem::path>& dirs);
   // Loads one module file.
   const module_record& load(const std::filesystem::path& file);
@@ -100,6 +101,7 @@ class registry {
 
   std::vector<std::unique_ptr<module_record>> modules_;
   std::vector<std::unique_ptr<stage_type>> types_;
+  std::set<std::filesystem::path> scanned_dirs_;
 };
 
 }  // namespace marionette::registry

@@ -99,15 +99,20 @@ test('a clip previews on the avatar, retargeted and in time, until stopped', asy
   await page.click(`#clip-table tr[data-name="${name}"] button:has-text("Preview")`);
   await page.waitForFunction((n) => window.marionette.preview && window.marionette.preview.clip === n, name, { timeout: 10000 });
   assert.ok(await page.isVisible('#preview-state'));
+  // Sampled until the clip itself has turned the bone by 5 degrees since the first sample (a
+  // clip can open with a still stretch): every sample is the clip's pose at the preview's time.
   const seen = [];
-  for (let i = 0; i < 6; ++i) {
+  const clip_turned = () => Math.max(0, ...seen.map((s) => angle_deg(at(s.t), at(seen[0].t))));
+  const until = Date.now() + 15000;
+  while (Date.now() < until && (seen.length < 6 || clip_turned() < 5)) {
     const s = await page.evaluate((b) => ({ t: window.marionette.preview.t, q: window.marionette.bone_rotation(b) }), bone);
     assert.ok(angle_deg(s.q, at(s.t)) < 0.05, `${bone} at ${s.t}: page ${s.q} vs clip ${at(s.t)}`);
     seen.push(s);
     await page.waitForTimeout(150);
   }
   const turned = Math.max(...seen.map((s) => angle_deg(s.q, seen[0].q)));
-  assert.ok(turned > 2, `${bone} turned only ${turned.toFixed(2)} degrees during the preview`);
+  assert.ok(turned > 2, `${bone} turned only ${turned.toFixed(2)} degrees in ${seen.length} samples of the preview`);
+  assert.ok(new Set(seen.map((s) => s.t)).size > seen.length / 2, 'the preview time advances');
 
   await page.click('#preview-stop');
   assert.equal(await page.evaluate(() => window.marionette.preview), null);

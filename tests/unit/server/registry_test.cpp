@@ -73,6 +73,13 @@ TEST(Registry, LoadsAGoodModuleAndListsItsStages) {
   EXPECT_EQ(j["stages"].size(), 3u);
 }
 
+TEST(Registry, ADirectoryNamedTwiceLoadsItsModulesOnce) {
+  plugin_registry reg;
+  reg.scan({good_dir, std::filesystem::path(good_dir) / ".", good_dir});
+  ASSERT_EQ(reg.modules().size(), 1u);
+  for (const auto& t : reg.stage_types()) EXPECT_EQ(t->status, stage_type_status::ok) << t->id;
+}
+
 TEST(Registry, StaticRegistrationNeedsNoDlopenAndDuplicatesAreRefused) {
   plugin_registry reg;
   reg.add_static(test_stages_entry(), "test-stages");

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <atomic>
 #include <fstream>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "support/chain_support.hpp"
 #include "support/daemon_process.hpp"
 
 using namespace marionette::testing;
@@ -309,6 +311,98 @@ TEST(Daemon, AClientThatStopsReadingDoesNotSlowAnother) {
               static_cast<unsigned long long>(p["clients"]["poses_replaced"].get<uint64_t>()));
   EXPECT_EQ(p["clients"]["stalled_closed"], 1);
   EXPECT_EQ(p["clients"]["connected"], 1);
+}
+
+TEST(Daemon, ASlowReaderStaysConnectedAndDoesNotSlowAnother) {
+  json cfg = test_config(streaming_pipeline(200));
+  cfg["server"]["websocket"] = {{"send_buffer", 4096}};
+  daemon_process d(cfg);
+  ws_client good(d.port(), "/ws?topics=pose");
+  ASSERT_TRUE(good.read_json(2000ms));
+  const delivery alone = measure(good, 1500ms);
+
+  // A client that takes one message every 50 ms (20 a second, a tenth of the rate) reads on
+  // beside it, through small socket buffers that fill in a fraction of a second.
+  std::atomic<bool> done{false};
+  std::atomic<uint64_t> slow_read{0}, slow_last_seq{0};
+  std::thread slow_reader([&] {
+    ws_client slow(d.port(), "/ws?topics=pose", 4096);
+    while (!done) {
+      auto m = slow.read_json(1000ms);
+      if (!m) break;
+      if (m->contains("seq")) slow_last_seq = (*m)["seq"].get<uint64_t>();
+      ++slow_read;
+      std::this_thread::sleep_for(50ms);
+    }
+  });
+  std::this_thread::sleep_for(500ms);
+  const delivery beside = measure(good, 2500ms);
+  const uint64_t good_seq = good.read_json(1000ms).value_or(json::object()).value("seq", uint64_t{0});
+  const uint64_t slow_seq = slow_last_seq;
+  done = true;
+  slow_reader.join();
+  std::printf(
+      "reading client alone: %.1f%% delivered, worst gap %.1f ms; beside a slow reader: %.1f%%, %.1f ms\n",
+      alone.share * 100, alone.worst_gap_ms, beside.share * 100, beside.worst_gap_ms);
+  std::printf(
+      "slow reader: %llu messages, its newest pose %lld behind the reading client's (held in the socket "
+      "buffers)\n",
+      static_cast<unsigned long long>(slow_read.load()),
+      static_cast<long long>(good_seq) - static_cast<long long>(slow_seq));
+  EXPECT_GT(alone.share, 0.5);
+  EXPECT_GT(beside.share, alone.share - 0.05);
+  EXPECT_LT(beside.worst_gap_ms, 250);
+  // The slow reader keeps being served (it drains, so it is not cut off as stalled), and the
+  // daemon replaces the poses it cannot take yet instead of queueing them.
+  EXPECT_GT(slow_read.load(), 20u);
+  const json p = http_get(d.port(), "/api/pipeline").json();
+  std::printf("clients: %s\n", p["clients"].dump().c_str());
+  EXPECT_EQ(p["clients"]["stalled_closed"], 0);
+  EXPECT_GT(p["clients"]["poses_replaced"].get<uint64_t>(), 0u);
+}
+
+TEST(Daemon, ConnectionsThatComeAndGoDoNotSlowAReader) {
+  json cfg = test_config(streaming_pipeline(200));
+  daemon_process d(cfg);
+  ws_client good(d.port(), "/ws?topics=pose");
+  ASSERT_TRUE(good.read_json(2000ms));
+  const delivery alone = measure(good, 1500ms);
+
+  // Two threads connect, read the skeleton and close, over and over.
+  std::atomic<bool> done{false};
+  std::atomic<uint64_t> churned{0}, failed{0};
+  std::vector<std::thread> churn;
+  for (int i = 0; i < 2; ++i)
+    churn.emplace_back([&] {
+      while (!done) {
+        try {
+          ws_client c(d.port(), "/ws");
+          if (c.read_json(2000ms))
+            ++churned;
+          else
+            ++failed;
+        } catch (const std::exception&) {
+          ++failed;
+        }
+      }
+    });
+  std::this_thread::sleep_for(300ms);
+  const delivery beside = measure(good, 2500ms);
+  done = true;
+  for (auto& t : churn) t.join();
+  std::printf(
+      "reading client alone: %.1f%% delivered, worst gap %.1f ms; beside %llu connections that came and "
+      "went: %.1f%%, %.1f ms\n",
+      alone.share * 100, alone.worst_gap_ms, static_cast<unsigned long long>(churned.load()),
+      beside.share * 100, beside.worst_gap_ms);
+  EXPECT_GT(churned.load(), 20u);
+  EXPECT_EQ(failed.load(), 0u);
+  EXPECT_GT(alone.share, 0.5);
+  EXPECT_GT(beside.share, alone.share - 0.10);
+  EXPECT_LT(beside.worst_gap_ms, 250);
+  // Every churned connection is gone again.
+  EXPECT_TRUE(eventually(
+      [&] { return http_get(d.port(), "/api/pipeline").json()["clients"]["connected"] == 1; }, 3000ms));
 }
 
 TEST(Daemon, StopsCleanlyOnSigtermWithinTwoSeconds) {

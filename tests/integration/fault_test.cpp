@@ -165,7 +165,9 @@ void check_nothing_acknowledged_was_lost(uint16_t port, write_log& log, int roun
     const resource_state actual = it == served.end() ? resource_state{} : it->second;
     if (key == log.in_flight && actual == log.in_flight_state) continue;
     EXPECT_EQ(actual.present, expected.present) << key << " after restart " << round;
-    if (actual.present && expected.present) EXPECT_DOUBLE_EQ(actual.alpha, expected.alpha) << key;
+    if (actual.present && expected.present) {
+      EXPECT_DOUBLE_EQ(actual.alpha, expected.alpha) << key;
+    }
   }
   for (const auto& [key, state] : served) {
     if (!log.acked.count(key) && key != log.in_flight) ADD_FAILURE() << key << " was never written";
@@ -364,7 +366,9 @@ TEST(Fault, AFloodOfBadClientsIsCountedInFullAndLoggedInAFewLines) {
     }
     ASSERT_TRUE(bad.close_code()) << i;
     EXPECT_EQ(*bad.close_code(), 1007u);
-    if (i % 10 == 9) EXPECT_TRUE(receives_poses(bystander, 2)) << i;
+    if (i % 10 == 9) {
+      EXPECT_TRUE(receives_poses(bystander, 2)) << i;
+    }
   }
   EXPECT_TRUE(eventually([&] { return ws_fault_count(d.port(), "invalid_utf8") == flood; }));
   // The first 10 faults of a kind are logged, then one line per 10 s: well within a minute of

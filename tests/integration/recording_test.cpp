@@ -205,7 +205,9 @@ TEST_F(Recording, APoseRecordingReplayedGivesTheSamePoses) {
     const json& g = got[i].pose;
     const uint64_t seq = g["seq"];
     ASSERT_TRUE(by_seq.count(seq)) << "seq " << seq << " is not in the recording";
-    if (i) EXPECT_GT(seq, previous) << "seq " << seq << " came after seq " << previous;
+    if (i) {
+      EXPECT_GT(seq, previous) << "seq " << seq << " came after seq " << previous;
+    }
     previous = seq;
     const json& r = by_seq[seq];
     EXPECT_EQ(g["t"].get<double>(), r["t"].get<double>()) << "seq " << seq;

@@ -248,8 +248,9 @@ void expect_plays_the_clip(const chain_run& run, const clip_following& c) {
   // Before the gesture the arm rests, and after the clip it is back at rest.
   const arm_pose& at_start = run.poses.front();
   for (const auto& p : run.poses)
-    if (p.t < run.recognized["start_t"].get<double>())
+    if (p.t < run.recognized["start_t"].get<double>()) {
       EXPECT_LT(angle_deg(p.q[1], at_start.q[1]), 0.5) << "the arm moved before any gesture, t " << p.t;
+    }
   EXPECT_LT(angle_deg(run.poses.back().q[1], at_start.q[1]), 0.5);
 }
 

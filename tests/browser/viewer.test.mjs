@@ -94,10 +94,15 @@ test('it connects, frames increase and the scene is drawn', async () => {
   // floor, grid and avatar cover a good part of the view in many shades
   assert.ok(a.differ > 0.2, `scene differs from the background in ${a.differ}`);
   assert.ok(a.colours > 20, `only ${a.colours} colours`);
+  // the avatar moves: a later screenshot differs (tried for up to 5 s, since the replayed
+  // recording has still stretches)
   const first = await page.locator('#scene').screenshot();
-  await page.waitForTimeout(700);
-  const second = await page.locator('#scene').screenshot();
-  assert.notDeepEqual(first, second, 'the avatar moves between two screenshots');
+  let moved = false;
+  for (const until = Date.now() + 5000; !moved && Date.now() < until;) {
+    await page.waitForTimeout(300);
+    moved = !first.equals(await page.locator('#scene').screenshot());
+  }
+  assert.ok(moved, 'the avatar moves between two screenshots');
 });
 
 test('a gesture from the replayed recording appears in the page', async () => {

@@ -2,12 +2,12 @@
 // through a local mosquitto broker (publish, a subscriber counts) against a baseline of raw UDP
 // loopback datagrams carrying the same payloads, in the same process.
 #include "sinks/mqtt_client.hpp"
-#include "sinks/pose_json.hpp"
 #include "sinks/vmc_frame.hpp"
 #include "sinks_test_support.hpp"
 
 #include <benchmark/benchmark.h>
 #include <marionette/pose_codec.hpp>
+#include <marionette/stream_json.hpp>
 
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -67,9 +67,10 @@ BENCHMARK(BM_VmcBundlePerFrame);
 void BM_PoseJsonPerFrame(benchmark::State& state) {
   const frame_19 f;
   std::string out;
+  marionette::stream_json::pose_writer writer;
   for (auto _ : state) {
     out.clear();
-    encode_pose_json(f.frame, out);
+    writer.put(out, f.frame);
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["bytes"] = static_cast<double>(out.size());
@@ -96,7 +97,7 @@ std::string payload_for(bool binary) {
   if (binary)
     marionette::mpos::encode(f.frame, out);
   else
-    encode_pose_json(f.frame, out);
+    marionette::stream_json::pose_writer().put(out, f.frame);
   return out;
 }
 

@@ -4,14 +4,13 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MOSQUITTO REQUIRED IMPORTED_TARGET libmosquitto)
 
-# The encoders alone (OSC, VMC frames, JSON payloads; the binary pose layout is
-# marionette/pose_codec.hpp): no I/O; the fuzz targets and the
+# The encoders alone (OSC, VMC frames; the JSON payloads and the binary pose layout are the SDK's
+# marionette/stream_json.hpp and pose_codec.hpp): no I/O; the fuzz targets and the
 # benchmark's encode kernels link just this.
 add_library(marionette_sinks_formats STATIC
   osc.cpp
   vmc_frame.cpp
-  pose_json.cpp
-  stream_json.cpp)
+)
 add_library(marionette::sinks_formats ALIAS marionette_sinks_formats)
 # Headers are included as "sinks/<name>.hpp".
 target_include_directories(marionette_sinks_formats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

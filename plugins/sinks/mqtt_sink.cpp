@@ -3,7 +3,6 @@
 #include <marionette/pose_codec.hpp>
 
 #include "sinks/mqtt_params.hpp"
-#include "sinks/pose_json.hpp"
 
 namespace marionette::sinks {
 
@@ -80,11 +79,11 @@ mar_status mqtt_sink::process(const mar_message& message) {
     if (binary_)
       mpos::encode(*message.as.pose, payload_);
     else
-      encode_pose_json(*message.as.pose, payload_);
+      poses_.put(payload_, *message.as.pose);
     publish(pose_topic_, retain_pose_);
   } else if (message.type == MAR_MSG_GESTURE && send_gesture_) {
     payload_.clear();
-    encode_gesture_json(*message.as.gesture, payload_);
+    stream_json::put_gesture(payload_, *message.as.gesture);
     publish(gesture_topic_, retain_gesture_);
   }
   return MAR_OK;

@@ -6,6 +6,7 @@
 #include "sinks/mqtt_params.hpp"
 
 #include <marionette/sdk.hpp>
+#include <marionette/stream_json.hpp>
 
 #include <memory>
 #include <string>
@@ -63,6 +64,7 @@ class mqtt_sink final : public sdk::stage {
   double min_interval_ = 0.0;
   double last_pose_ = -1e300;
   std::string payload_;  // reused
+  stream_json::pose_writer poses_;
 };
 
 }  // namespace marionette::sinks

@@ -1,6 +1,7 @@
 #include "sinks/pose_recording.hpp"
 
 #include <fmt/format.h>
+#include <marionette/stream_json.hpp>
 
 #include <cmath>
 #include <iterator>
@@ -47,18 +48,14 @@ std::string to_ndjson(const pose_recording& rec) {
               .dump(-1, ' ', false, json::error_handler_t::replace);
     out += '\n';
   }
-  // Pose lines are formatted directly (a JSON object per frame costs ten times more): fmt's "{}"
-  // prints the shortest text that reads back to the same double. JSON has no NaN: null.
+  // Pose lines are formatted directly (a JSON object per frame costs ten times more), at full
+  // precision, so that a replay gives the poses back exactly.
   std::vector<std::string> keys;
-  for (const auto& b : rec.bones)
-    keys.push_back(json(b.name).dump(-1, ' ', false, json::error_handler_t::replace) + ":[");
-  fmt::memory_buffer buf;
-  const auto number = [&buf](double v) {
-    if (std::isfinite(v))
-      fmt::format_to(std::back_inserter(buf), "{}", v);
-    else
-      buf.append(std::string_view("null"));
-  };
+  for (const auto& b : rec.bones) {
+    keys.emplace_back();
+    stream_json::put_string(keys.back(), b.name.c_str());
+    keys.back() += ':';
+  }
   size_t next_line = 0;
   const auto lines_before = [&](size_t frame) {
     for (; next_line < rec.lines.size() && rec.lines[next_line].before_frame <= frame; ++next_line) {
@@ -69,26 +66,10 @@ std::string to_ndjson(const pose_recording& rec) {
   for (size_t index = 0; index < rec.frames.size(); ++index) {
     lines_before(index);
     const recorded_frame& f = rec.frames[index];
-    buf.clear();
-    fmt::format_to(std::back_inserter(buf), R"({{"type":"pose","seq":{},"t":)", f.seq);
-    number(f.t);
-    buf.append(std::string_view(R"(,"root":[)"));
-    for (int k = 0; k < 3; ++k) {
-      if (k) buf.push_back(',');
-      number(f.root[k]);
-    }
-    buf.append(std::string_view(R"(],"q":{)"));
-    for (size_t i = 0; i < rec.bones.size(); ++i) {
-      if (i) buf.push_back(',');
-      buf.append(keys[i]);
-      const auto& r = f.rotations[i];  // x y z w, as on /ws
-      for (int k : {1, 2, 3, 0}) {
-        number(r[k]);
-        buf.push_back(k == 0 ? ']' : ',');
-      }
-    }
-    buf.append(std::string_view("}}\n"));
-    out.append(buf.data(), buf.size());
+    stream_json::put_pose(
+        out, f.seq, f.t, f.root.data(), keys, f.rotations.size(),
+        [&](size_t i) { return f.rotations[i].data(); }, stream_json::precision::exact);
+    out += '\n';
   }
   lines_before(std::numeric_limits<size_t>::max());  // the lines after the last frame
   return out;

@@ -1,9 +1,7 @@
 #include "sinks/recorder_sink.hpp"
 
-#include "sinks/pose_json.hpp"
-#include "sinks/stream_json.hpp"
-
 #include <marionette/atomic_file.hpp>
+#include <marionette/stream_json.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -137,15 +135,15 @@ mar_status recorder_sink::process(const mar_message& message) {
   recorded_line line{current_.frames.size(), {}};
   switch (message.type) {
     case MAR_MSG_GESTURE:
-      encode_gesture_json(*message.as.gesture, line.text);
+      stream_json::put_gesture(line.text, *message.as.gesture);
       ++gestures_;
       break;
     case MAR_MSG_MOTION:
-      encode_motion_line(*message.as.motion, line.text);
+      stream_json::put_motion(line.text, *message.as.motion, stream_json::precision::exact);
       ++motions_;
       break;
     case MAR_MSG_IMU:
-      encode_imu_line(*message.as.imu, line.text);
+      stream_json::put_imu(line.text, *message.as.imu, stream_json::precision::exact);
       ++samples_;
       break;
     default:

@@ -8,43 +8,6 @@
 
 namespace marionette::ws {
 
-namespace {
-
-// JSON has no NaN or infinity: unknown values travel as null.
-void put_number(fmt::memory_buffer& out, double v) {
-  if (std::isfinite(v))
-    fmt::format_to(std::back_inserter(out), "{}", v);
-  else
-    fmt::format_to(std::back_inserter(out), "null");
-}
-// Short form for rotations and positions: 6 significant digits keeps frames small.
-void put_short(fmt::memory_buffer& out, double v) {
-  if (std::isfinite(v))
-    fmt::format_to(std::back_inserter(out), "{:.6g}", v);
-  else
-    fmt::format_to(std::back_inserter(out), "null");
-}
-void put_vec3(fmt::memory_buffer& out, const double v[3]) {
-  out.push_back('[');
-  put_short(out, v[0]);
-  out.push_back(',');
-  put_short(out, v[1]);
-  out.push_back(',');
-  put_short(out, v[2]);
-  out.push_back(']');
-}
-void put_string(fmt::memory_buffer& out, const char* s) {
-  if (!s) {
-    fmt::format_to(std::back_inserter(out), "null");
-    return;
-  }
-  const std::string quoted = nlohmann::json(s).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  out.append(quoted.data(), quoted.data() + quoted.size());
-}
-void put_literal(fmt::memory_buffer& out, std::string_view s) { out.append(s.data(), s.data() + s.size()); }
-
-}  // namespace
-
 bool parse_topics(std::string_view text, unsigned& topics, std::string& error) {
   topics = 0;
   while (!text.empty()) {
@@ -123,141 +86,28 @@ std::string encode_skeleton(const mar_skeleton* skeleton, std::string_view pipel
 }
 
 std::string pose_encoder::encode(const mar_pose_frame& f) {
-  if (f.skeleton != skeleton_) {
-    skeleton_ = f.skeleton;
-    keys_.clear();
-    if (skeleton_) {
-      for (uint32_t i = 0; i < skeleton_->bone_count; ++i) {
-        fmt::memory_buffer key;
-        put_string(key, skeleton_->bones[i].name ? skeleton_->bones[i].name : "");
-        keys_.push_back(fmt::to_string(key) + ":[");
-      }
-    }
-  }
-  fmt::memory_buffer out;
-  fmt::format_to(std::back_inserter(out), R"({{"type":"pose","seq":{},"t":)", f.seq);
-  put_number(out, f.t);
-  put_literal(out, R"(,"root":)");
-  put_vec3(out, f.root);
-  put_literal(out, R"(,"q":{)");
-  const uint32_t n = std::min<uint32_t>(f.bone_count, static_cast<uint32_t>(keys_.size()));
-  for (uint32_t i = 0; i < n; ++i) {
-    if (i) out.push_back(',');
-    put_literal(out, keys_[i]);
-    const double* q = f.rotations[i];  // w x y z inside; x y z w on the wire
-    put_short(out, q[1]);
-    out.push_back(',');
-    put_short(out, q[2]);
-    out.push_back(',');
-    put_short(out, q[3]);
-    out.push_back(',');
-    put_short(out, q[0]);
-    out.push_back(']');
-  }
-  put_literal(out, "}}");
-  return fmt::to_string(out);
-}
-
-std::string_view to_string(mar_gesture_kind kind) {
-  switch (kind) {
-    case MAR_GESTURE_START:
-      return "start";
-    case MAR_GESTURE_END:
-      return "end";
-    case MAR_GESTURE_PARTIAL:
-      return "partial";
-    case MAR_GESTURE_RECOGNIZED:
-      return "recognized";
-    case MAR_GESTURE_REJECTED:
-      return "rejected";
-  }
-  return "unknown";
+  std::string out;
+  out.reserve(64 + 48 * f.bone_count);
+  writer_.put(out, f, stream_json::precision::compact);
+  return out;
 }
 
 std::string encode_gesture(const mar_gesture_event& e) {
-  fmt::memory_buffer out;
-  fmt::format_to(std::back_inserter(out), R"({{"type":"gesture","event":"{}","t":)", to_string(e.kind));
-  put_number(out, e.t);
-  put_literal(out, R"(,"name":)");
-  put_string(out, e.name);
-  const auto field = [&](std::string_view key, double v) {
-    out.push_back(',');
-    out.push_back('"');
-    put_literal(out, key);
-    put_literal(out, "\":");
-    put_number(out, v);
-  };
-  field("distance", e.distance);
-  field("threshold", e.threshold);
-  field("start_t", e.start_t);
-  field("end_t", e.end_t);
-  if (e.kind == MAR_GESTURE_PARTIAL) field("progress", e.progress);
-  put_literal(out, R"(,"features":{)");
-  put_literal(out, R"("speed":)");
-  put_number(out, e.speed);
-  put_literal(out, R"(,"duration":)");
-  put_number(out, e.duration);
-  put_literal(out, R"(,"amplitude":)");
-  put_number(out, e.amplitude);
-  put_literal(out, R"(,"orientation":)");
-  put_vec3(out, e.orientation);
-  fmt::format_to(std::back_inserter(out), R"(}},"sub_segments":{},"candidates":[)", e.sub_segments);
-  for (uint32_t i = 0; i < e.candidate_count && e.candidates; ++i) {
-    if (i) out.push_back(',');
-    put_literal(out, R"({"name":)");
-    put_string(out, e.candidates[i].name);
-    put_literal(out, R"(,"distance":)");
-    put_number(out, e.candidates[i].distance);
-    put_literal(out, R"(,"threshold":)");
-    put_number(out, e.candidates[i].threshold);
-    out.push_back('}');
-  }
-  put_literal(out, "]}");
-  return fmt::to_string(out);
+  std::string out;
+  stream_json::put_gesture(out, e);
+  return out;
 }
 
 std::string encode_motion(const mar_motion_sample& m) {
-  fmt::memory_buffer out;
-  put_literal(out, R"({"type":"motion","t":)");
-  put_number(out, m.t);
-  put_literal(out, R"(,"q":[)");  // x y z w, like poses
-  put_short(out, m.q[1]);
-  out.push_back(',');
-  put_short(out, m.q[2]);
-  out.push_back(',');
-  put_short(out, m.q[3]);
-  out.push_back(',');
-  put_short(out, m.q[0]);
-  put_literal(out, R"(],"euler":)");
-  put_vec3(out, m.euler);
-  put_literal(out, R"(,"linear_accel":)");
-  put_vec3(out, m.linear_accel);
-  put_literal(out, R"(,"gyro":)");
-  put_vec3(out, m.imu.gyro);
-  put_literal(out, R"(,"accel":)");
-  put_vec3(out, m.imu.accel);
-  put_literal(out, R"(,"gyro_bias":)");
-  put_vec3(out, m.gyro_bias);
-  fmt::format_to(std::back_inserter(out), R"(,"buttons":{},"rest":{},"mag_disturbed":{}}})", m.imu.buttons,
-                 (m.flags & MAR_MOTION_REST) ? "true" : "false",
-                 (m.flags & MAR_MOTION_MAG_DISTURBED) ? "true" : "false");
-  return fmt::to_string(out);
+  std::string out;
+  stream_json::put_motion(out, m, stream_json::precision::compact);
+  return out;
 }
 
 std::string encode_imu(const mar_imu_sample& s) {
-  fmt::memory_buffer out;
-  put_literal(out, R"({"type":"imu","t":)");
-  put_number(out, s.t);
-  fmt::format_to(std::back_inserter(out), R"(,"seq":{},"gyro":)", s.seq);
-  put_vec3(out, s.gyro);
-  put_literal(out, R"(,"accel":)");
-  put_vec3(out, s.accel);
-  put_literal(out, R"(,"mag":)");
-  put_vec3(out, s.mag);
-  put_literal(out, R"(,"temperature":)");
-  put_number(out, s.temperature);
-  fmt::format_to(std::back_inserter(out), R"(,"buttons":{}}})", s.buttons);
-  return fmt::to_string(out);
+  std::string out;
+  stream_json::put_imu(out, s, stream_json::precision::compact);
+  return out;
 }
 
 }  // namespace marionette::ws

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <marionette/plugin.h>
+#include <marionette/stream_json.hpp>
 
 #include <string>
 #include <string_view>
@@ -29,21 +30,19 @@ std::string_view to_string(pose_encoding encoding);
 
 std::string encode_skeleton(const mar_skeleton* skeleton, std::string_view pipeline, unsigned topics);
 
-// Encodes pose frames; caches the per-bone key prefixes of the last skeleton it saw.
+// The stream's messages in their compact JSON form (api/marionette/stream_json.hpp, shared with
+// the sink plugins). Encodes pose frames; caches the bone keys of the last skeleton it saw.
 // Not thread-safe: one per pipeline thread.
 class pose_encoder {
  public:
   std::string encode(const mar_pose_frame& frame);
 
  private:
-  const mar_skeleton* skeleton_ = nullptr;
-  std::vector<std::string> keys_;  // "\"hips\":[" etc.
+  stream_json::pose_writer writer_;
 };
 
 std::string encode_gesture(const mar_gesture_event& event);
 std::string encode_motion(const mar_motion_sample& sample);
 std::string encode_imu(const mar_imu_sample& sample);
-
-std::string_view to_string(mar_gesture_kind kind);
 
 }  // namespace marionette::ws

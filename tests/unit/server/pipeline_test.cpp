@@ -32,13 +32,14 @@ std::string startup_error_of(const std::string& stages_json, const marionette::r
   return "ok";
 }
 
+}  // namespace
+
+// Outside the anonymous namespace: gtest derives each test from it (-Wsubobject-linkage).
 class PipelineTest : public ::testing::Test {
  protected:
   void SetUp() override { reg_.add_static(test_stages_entry(), "test-stages"); }
   marionette::registry::registry reg_;
 };
-
-}  // namespace
 
 TEST_F(PipelineTest, RequiredStageFailuresStopStartUpNamingFileStageAndReason) {
   EXPECT_EQ(startup_error_of(R"([{"id": "s", "stage": "test.source", "params": {"rate_hz": "fast"}}])", reg_),

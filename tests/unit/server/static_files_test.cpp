@@ -8,8 +8,7 @@
 using namespace marionette::http;
 namespace fs = std::filesystem;
 
-namespace {
-
+// Outside an anonymous namespace: gtest derives each test from it (-Wsubobject-linkage).
 class StaticFilesTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -28,8 +27,6 @@ class StaticFilesTest : public ::testing::Test {
   }
   fs::path base_;
 };
-
-}  // namespace
 
 TEST_F(StaticFilesTest, ServesFilesWithTypesAndCaching) {
   auto r = get("/");

@@ -3,6 +3,7 @@
 add_library(marionette_recognizer_core STATIC
   dtw.cpp
   features.cpp
+  relative_rotation.cpp
   segmenter.cpp
   training.cpp
   classifier.cpp

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "relative_rotation.hpp"
+
 namespace marionette::recognizer {
 
 namespace {
@@ -13,7 +15,7 @@ const vec3& group_of(const motion_frame& f, const std::string& name) {
   if (name == "linear_accel_local") return f.linear_accel;
   if (name == "linear_accel_body") return f.linear_accel_body;
   if (name == "gyro") return f.gyro;
-  if (name == "euler") return f.euler;
+  if (name == "euler" || name == "rotation" || name == "tilt") return f.euler;
   if (name == "accel") return f.accel;
   return f.mag;
 }
@@ -32,7 +34,8 @@ double wrap_angle(double a) {
 
 bool is_feature_channel(const std::string& name) {
   return name == "linear_accel" || name == "linear_accel_local" || name == "linear_accel_body" ||
-         name == "gyro" || name == "euler" || name == "accel" || name == "mag" || name == "extra";
+         name == "gyro" || name == "euler" || name == "rotation" || name == "tilt" || name == "accel" ||
+         name == "mag" || name == "extra";
 }
 
 std::size_t channel_width(const std::string& name, const motion_frame& sample) {
@@ -55,6 +58,7 @@ feature_stream::feature_stream(std::vector<feature_channel> channels, const moti
   const double yaw = std::isnan(first.euler[2]) ? 0.0 : first.euler[2];
   heading_cos_ = std::cos(yaw);
   heading_sin_ = std::sin(yaw);
+  if (known(first.euler)) start_q_ = quat_from_euler(first.euler);
 }
 
 void feature_stream::push(const motion_frame& f, double* row) {
@@ -69,6 +73,13 @@ void feature_stream::push(const motion_frame& f, double* row) {
         row[k++] = euler_unwrapped_[a];
       }
       euler_prev_ = f.euler;
+    } else if (c.name == "rotation") {
+      const vec3 r =
+          known(f.euler) ? rotation_since(start_q_, quat_from_euler(f.euler)) : vec3{0.0, 0.0, 0.0};
+      for (int a = 0; a < 3; ++a) row[k++] = r[a];
+    } else if (c.name == "tilt") {
+      const vec3 u = known(f.euler) ? up_in_sensor(quat_from_euler(f.euler)) : vec3{0.0, 0.0, 0.0};
+      for (int a = 0; a < 3; ++a) row[k++] = u[a];
     } else if (c.name == "linear_accel_local") {
       // The earth-frame vector turned about the vertical by minus the starting heading: the same
       // stroke gives the same rows whichever way the user faces.
@@ -200,16 +211,32 @@ void smooth_features(series& features, double window) {
   features.values = std::move(out);
 }
 
-gesture_sample extract_gesture(std::span<const motion_frame> frames, const feature_settings& settings) {
+void set_padding(gesture_sample& g, double lead, double trail) {
+  g.lead = std::max(0.0, lead);
+  g.trail = std::max(0.0, trail);
+  g.duration = std::max(0.0, g.features.duration() - g.lead - g.trail);
+}
+
+gesture_sample extract_gesture(std::span<const motion_frame> frames, const feature_settings& settings,
+                               double lead, double trail) {
   gesture_sample g;
   if (frames.empty()) return g;
   const auto channels = available_channels(settings, frames.front());
   g.features = raw_features(frames, channels);
   smooth_features(g.features, settings.smoothing);
   normalise_features(g.features, frames, channels, settings, &g.offset, &g.scale);
-  g.duration = frames.back().t - frames.front().t;
-  g.amplitude = motion_amplitude(frames);
-  g.orientation = mean_orientation(frames);
+  set_padding(g, lead, trail);
+  // The variation statistics describe the stroke itself, not the padding around it.
+  const double from = frames.front().t + g.lead, to = frames.back().t - g.trail;
+  auto first = frames.begin();
+  while (first != frames.end() && first->t < from - 1e-9) ++first;
+  auto last = first;
+  while (last != frames.end() && last->t <= to + 1e-9) ++last;
+  const std::span<const motion_frame> stroke =
+      last - first >= 1 ? std::span<const motion_frame>(&*first, static_cast<std::size_t>(last - first))
+                        : frames;
+  g.amplitude = motion_amplitude(stroke);
+  g.orientation = mean_orientation(stroke);
   return g;
 }
 

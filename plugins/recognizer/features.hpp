@@ -3,6 +3,7 @@
 // variation statistics (duration, amplitude, mean orientation; paper 4.2 and 5.2).
 #pragma once
 
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@ namespace marionette::recognizer {
 //   linear_accel_body   gravity-free acceleration in the sensor frame, m/s^2 (3)
 //   gyro          angular rate, rad/s (3)
 //   euler         roll, pitch, yaw unwrapped and taken relative to the gesture's first sample, rad (3)
+//   rotation      the rotation since the gesture's first sample as a rotation vector in the
+//                 sensor frame of that sample (heading-free, no Euler wrap), rad (3)
+//   tilt          the earth's up direction in the sensor frame (a unit vector): the orientation
+//                 against gravity, heading-free, no Euler singularity (3)
 //   accel         raw specific force, m/s^2 (3)              mag    magnetic field, uT (3)
 //   extra         the labelled file's channels without a known meaning (as many as it has)
 struct feature_channel {
@@ -28,7 +33,8 @@ struct feature_channel {
 
 struct feature_settings {
   // Default: the paper's features (gravity-free acceleration, angular rate, Euler angles), the
-  // acceleration taken relative to the heading at the gesture's start (docs/recognizer.md).
+  // acceleration taken relative to the heading at the gesture's start (docs/recognizer.md; "tilt"
+  // in place of "euler", with segmentation.padding, measures better but is not the default yet).
   std::vector<feature_channel> channels{{"linear_accel_local", 1.0}, {"gyro", 1.0}, {"euler", 1.0}};
   // "group" (default): each channel group of each gesture is centred per axis and divided by one
   // standard deviation pooled over its axes, so a vector keeps its direction; "zscore": each axis
@@ -52,6 +58,9 @@ struct gesture_sample {
   double amplitude = 0.0;   // RMS of the motion magnitude (gravity-free accel, else gyro), SI
   vec3 orientation = nan3;  // circular mean of roll, pitch, yaw over the gesture, rad
   unsigned sub_segments = 1;
+  // Seconds of padding the segmenter added before and after the stroke (segmentation.padding);
+  // duration is the stroke's own, without them.
+  double lead = 0.0, trail = 0.0;
   // Per dimension: features = (raw - offset) * scale (scale includes the channel weight), so a
   // live prefix can be put in this gesture's units (early recognition).
   std::vector<double> offset, scale;
@@ -83,14 +92,20 @@ class feature_stream {
   std::vector<feature_channel> channels_;
   std::size_t dims_ = 0, extra_ = 0;
   vec3 euler_prev_{}, euler_unwrapped_{};
-  double heading_cos_ = 1.0, heading_sin_ = 0.0;  // of the yaw at the gesture's first frame
+  double heading_cos_ = 1.0, heading_sin_ = 0.0;       // of the yaw at the gesture's first frame
+  std::array<double, 4> start_q_{1.0, 0.0, 0.0, 0.0};  // orientation at the first frame
 };
 // Step 3: the variation statistics.
 double motion_amplitude(std::span<const motion_frame> frames);
 vec3 mean_orientation(std::span<const motion_frame> frames);
 
-// All steps: the gesture sample of a run of frames.
-gesture_sample extract_gesture(std::span<const motion_frame> frames, const feature_settings& settings);
+// All steps: the gesture sample of a run of frames, whose first `lead` and last `trail` seconds
+// are padding around the stroke (features cover all frames, duration and statistics the stroke).
+gesture_sample extract_gesture(std::span<const motion_frame> frames, const feature_settings& settings,
+                               double lead = 0.0, double trail = 0.0);
+
+// Records the padding around the stroke in `g` and sets its duration to the stroke's own.
+void set_padding(gesture_sample& g, double lead, double trail);
 
 // Wraps an angle difference into (-pi, pi].
 double wrap_angle(double a);

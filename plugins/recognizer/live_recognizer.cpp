@@ -30,6 +30,11 @@ live_recognizer::live_recognizer(const recognizer_settings& settings,
   settings_.classifier.dtw = settings_.dtw;
 }
 
+double live_recognizer::cut_start(const segment_event& e) const {
+  // The stroke's length is not known yet: the partial matches start with the longest lead-in.
+  return e.by_button ? e.start_t : e.start_t - settings_.segmentation.padding;
+}
+
 void live_recognizer::classes_changed() {
   // Matchers point into the classes: drop them; the gesture in progress gets no more partials.
   matches_.clear();
@@ -51,16 +56,18 @@ void live_recognizer::begin_partials() {
     for (std::size_t e : (*classes_)[c].templates) {
       const auto& s = (*classes_)[c].examples[e].sample;
       if (s.features.dims == stream_->dims() && s.offset.size() == s.features.dims && !s.features.empty())
-        matches_.push_back({c, e, open_end_matcher(&s.features, settings_.dtw)});
+        matches_.push_back({c, e, open_end_matcher(&s.features, settings_.dtw), s.lead});
     }
 }
 
 void live_recognizer::feed_partials(const motion_frame& f, std::vector<gesture_report>& out) {
   if (!stream_) return;
   stream_->push(f, raw_row_.data());
-  const double m = motion_magnitude(f);
-  energy_ += m * m;
-  ++frames_in_gesture_;
+  if (f.t >= start_t_) {  // the amplitude is the stroke's, without the lead-in
+    const double m = motion_magnitude(f);
+    energy_ += m * m;
+    ++frames_in_gesture_;
+  }
   const std::size_t keep = std::max<std::size_t>(1, settings_.classifier.candidates);
   std::vector<candidate> best(classes_->size());
   std::vector<std::size_t> matched(classes_->size(), 0);
@@ -69,6 +76,8 @@ void live_recognizer::feed_partials(const motion_frame& f, std::vector<gesture_r
     best[c].threshold = (*classes_)[c].threshold;
   }
   for (auto& pm : matches_) {
+    // Each template is matched from as far before the stroke as its own rows begin.
+    if (f.t < start_t_ - pm.lead - 1e-9) continue;
     const auto& s = (*classes_)[pm.class_index].examples[pm.example_index].sample;
     for (std::size_t d = 0; d < row_.size(); ++d) row_[d] = (raw_row_[d] - s.offset[d]) * s.scale[d];
     const open_end_result r = pm.matcher.push(row_.data());
@@ -101,8 +110,9 @@ void live_recognizer::feed_partials(const motion_frame& f, std::vector<gesture_r
   const auto first = std::lower_bound(buffer_.begin(), buffer_.end(), start_t_,
                                       [](const motion_frame& x, double t) { return x.t < t; });
   const vec3 orientation = mean_orientation(std::span<const motion_frame>(&*first, buffer_.end() - first));
-  r.var = compare_prefix(f.t - start_t_, std::sqrt(energy_ / static_cast<double>(frames_in_gesture_)),
-                         orientation, templ, matched[lead.class_index]);
+  r.var = compare_prefix(
+      f.t - start_t_, std::sqrt(energy_ / static_cast<double>(std::max<std::size_t>(1, frames_in_gesture_))),
+      orientation, templ, matched[lead.class_index]);
   r.sub_segments = std::max(1u, segmenter_.sub_segments());
   sorted.resize(std::min(keep, sorted.size()));
   while (!sorted.empty() && !std::isfinite(sorted.back().distance)) sorted.pop_back();
@@ -124,15 +134,23 @@ void live_recognizer::on_segment(const segment_event& e, double t, std::vector<g
     settings_.early.interval = 1e300;
     std::vector<gesture_report> ignored;
     for (const auto& f : buffer_)
-      if (f.t >= e.start_t) feed_partials(f, ignored);
+      if (f.t >= cut_start(e)) feed_partials(f, ignored);
     settings_.early.interval = interval;
     return;
   }
   if (e.kind != segment_event::ended) return;
+  // The same cut as a recorded example's (gesture_frames): padded unless the button delimited it.
+  const double stroke = e.end_t - e.start_t;
+  const double start_t = e.by_button ? e.start_t : e.start_t - stroke_padding(settings_.segmentation, stroke);
+  const double end_t =
+      e.by_button ? e.end_t : e.end_t + stroke_trailing_padding(settings_.segmentation, stroke);
   std::vector<motion_frame> frames;
   for (const auto& f : buffer_)
-    if (f.t >= e.start_t && f.t <= e.end_t) frames.push_back(f);
-  auto sample = std::make_shared<gesture_sample>(extract_gesture(frames, settings_.features));
+    if (f.t >= start_t && f.t <= end_t) frames.push_back(f);
+  auto sample = std::make_shared<gesture_sample>(
+      frames.empty() ? gesture_sample{}
+                     : extract_gesture(frames, settings_.features, e.start_t - frames.front().t,
+                                       frames.back().t - e.end_t));
   sample->sub_segments = e.sub_segments;
   gesture_report end;
   end.kind = MAR_GESTURE_END;
@@ -165,8 +183,15 @@ std::vector<gesture_report> live_recognizer::push(const motion_frame& f) {
   std::vector<gesture_report> out;
   const bool was = segmenter_.candidate() || segmenter_.in_gesture();
   const segment_event e = segmenter_.push(f);
-  if (!was) buffer_.clear();
-  if (segmenter_.candidate() || segmenter_.in_gesture() || e.kind == segment_event::ended)
+  if (!was) {
+    // Between gestures only the last `padding` seconds are kept: the lead-in of the next one.
+    const double keep_from = f.t - settings_.segmentation.padding;
+    const auto first =
+        std::find_if(buffer_.begin(), buffer_.end(), [&](const motion_frame& x) { return x.t >= keep_from; });
+    buffer_.erase(buffer_.begin(), first);
+  }
+  if (segmenter_.candidate() || segmenter_.in_gesture() || e.kind == segment_event::ended ||
+      settings_.segmentation.padding > 0.0)
     buffer_.push_back(f);
   if (e.kind == segment_event::started) {
     on_segment(e, f.t, out);

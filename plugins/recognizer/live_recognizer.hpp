@@ -51,10 +51,14 @@ class live_recognizer {
   struct prefix_match {
     std::size_t class_index, example_index;
     open_end_matcher matcher;
+    double lead;  // the template's padding before its stroke: the matcher starts that early
   };
   void begin_partials();
   void feed_partials(const motion_frame& f, std::vector<gesture_report>& out);
   void on_segment(const segment_event& e, double t, std::vector<gesture_report>& out);
+  // Where the partial matches of a segment begin: its start, less the largest padding for a
+  // threshold segment.
+  double cut_start(const segment_event& e) const;
 
   recognizer_settings settings_;
   const std::vector<gesture_class>* classes_;

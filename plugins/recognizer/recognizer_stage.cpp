@@ -20,6 +20,13 @@ std::size_t motion_dims(const feature_settings& f) {
   return dims;
 }
 
+// The sample field a feature channel is computed from.
+std::string frame_field_of(const std::string& channel) {
+  if (channel == "linear_accel_local") return "linear_accel";
+  if (channel == "rotation" || channel == "tilt") return "euler";
+  return channel;
+}
+
 vec3 vec3_field(const nlohmann::json& j, const char* key, const std::string& path) {
   if (!j.contains(key)) return nan3;
   const auto& v = j.at(key);
@@ -170,15 +177,13 @@ gesture_example recognizer_stage::example_from_body(const nlohmann::json& body, 
     f.mag = vec3_field(s, "mag", sp);
     for (const auto& c : settings_.features.channels)
       if (c.name != "extra" && channel_width(c.name, f) == 0)
-        throw sdk::http_error(
-            422, "invalid example",
-            sp + ": missing \"" + (c.name == "linear_accel_local" ? "linear_accel" : c.name) + "\"");
+        throw sdk::http_error(422, "invalid example", sp + ": missing \"" + frame_field_of(c.name) + "\"");
     frames.push_back(f);
   }
   gesture_example e;
   if (body.contains("id") && body.at("id").is_string()) e.id = body.at("id").get<std::string>();
   // A recorded example keeps only its gesture (the rest around it is cut as the live stream's is).
-  e.sample = extract_gesture(gesture_frames(frames, settings_.segmentation), settings_.features);
+  e.sample = recorded_gesture(frames, settings_);
   (void)index;
   return e;
 }

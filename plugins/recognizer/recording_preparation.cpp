@@ -1,5 +1,6 @@
 #include "recording_preparation.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "recording_fusion.hpp"
@@ -8,24 +9,42 @@
 namespace marionette::recognizer {
 
 std::vector<motion_frame> gesture_frames(const std::vector<motion_frame>& frames,
-                                         const segmentation_settings& s, unsigned* sub_segments, bool* cut) {
+                                         const segmentation_settings& s, unsigned* sub_segments, bool* cut,
+                                         double* lead, double* trail) {
   if (cut) *cut = false;
   if (sub_segments) *sub_segments = 1;
+  if (lead) *lead = 0.0;
+  if (trail) *trail = 0.0;
   if (s.mode == "off" || frames.empty()) return frames;
   const auto segments = find_segments(frames, s);
   if (segments.empty()) return frames;
-  const double start = segments.front().start_t, end = segments.back().end_t;
+  const double stroke_start = segments.front().start_t, stroke_end = segments.back().end_t;
+  double start = stroke_start, end = stroke_end;
+  if (!segments.front().by_button) start -= stroke_padding(s, stroke_end - stroke_start);
+  if (!segments.back().by_button) end += stroke_trailing_padding(s, stroke_end - stroke_start);
   std::vector<motion_frame> out;
   for (const auto& f : frames)
     if (f.t >= start && f.t <= end) out.push_back(f);
   if (out.size() < 3) return frames;
   if (cut) *cut = true;
+  if (lead) *lead = stroke_start - out.front().t;
+  if (trail) *trail = out.back().t - stroke_end;
   if (sub_segments) {
     unsigned n = 0;
     for (const auto& e : segments) n += e.sub_segments;
     *sub_segments = n;
   }
   return out;
+}
+
+gesture_sample recorded_gesture(const std::vector<motion_frame>& frames, const recognizer_settings& settings,
+                                bool* cut) {
+  unsigned subs = 1;
+  double lead = 0.0, trail = 0.0;
+  const auto gesture = gesture_frames(frames, settings.segmentation, &subs, cut, &lead, &trail);
+  gesture_sample g = extract_gesture(gesture, settings.features, lead, trail);
+  g.sub_segments = subs;
+  return g;
 }
 
 std::vector<feature_channel> default_raw_channels(const labelled_file& file) {
@@ -51,13 +70,9 @@ preparation prepare_recordings(labelled_file& file, recognizer_settings& setting
   for (const auto& c : available_channels(settings.features, first)) p.feature_names.push_back(c.name);
   if (p.feature_names.empty()) throw std::runtime_error("none of the feature channels is in the file");
   for (auto& r : file.recordings) {
-    unsigned subs = 1;
     bool cut = false;
-    const auto frames = gesture_frames(r.frames, settings.segmentation, &subs, &cut);
-    gesture_sample g = extract_gesture(frames, settings.features);
-    g.sub_segments = subs;
+    p.samples.push_back(recorded_gesture(r.frames, settings, &cut));
     if (cut) ++p.segmented;
-    p.samples.push_back(std::move(g));
   }
   return p;
 }

@@ -1,5 +1,6 @@
 #include "segmenter.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace marionette::recognizer {
@@ -13,6 +14,15 @@ double accel_magnitude(const motion_frame& f) {
 double gyro_magnitude(const motion_frame& f) {
   return known(f.gyro) ? norm(f.gyro) : not_a_number;
 }  // eq (14)
+
+double stroke_padding(const segmentation_settings& s, double stroke_duration) {
+  return std::max(0.0, std::min(s.padding, s.padding_fraction * stroke_duration));
+}
+
+double stroke_trailing_padding(const segmentation_settings& s, double stroke_duration) {
+  // The segmenter reports an end merge_gap after the last moving sample: no more is buffered.
+  return std::min(stroke_padding(s, stroke_duration), s.merge_gap);
+}
 
 segmenter::segmenter(segmentation_settings settings) : settings_(std::move(settings)) {}
 

@@ -30,7 +30,17 @@ struct segmentation_settings {
   // its threshold for at least this long inside a segment (ignored when there is no gyro), s.
   bool validate_with_gyro = true;
   double min_gyro_time = 0.04;
+  // Each threshold-detected gesture is extended on both sides by padding_fraction of its
+  // duration, at most `padding` seconds (and after the end at most merge_gap; bounded by the
+  // data): the thresholds cut a stroke's soft start and end, whose length scales with the stroke.
+  // 0 (default, no padding); 0.3 s measures better (docs/recognizer.md).
+  double padding = 0.0;
+  double padding_fraction = 0.15;
 };
+
+// The padding added before and after a threshold-detected stroke of this duration, s.
+double stroke_padding(const segmentation_settings& s, double stroke_duration);
+double stroke_trailing_padding(const segmentation_settings& s, double stroke_duration);
 
 // What the segmenter reports after a sample.
 struct segment_event {

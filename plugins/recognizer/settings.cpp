@@ -95,7 +95,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   const auto& g = object_at(params, "segmentation", "");
   check_keys(g, "segmentation.",
              {"mode", "accel_threshold_g", "gyro_threshold_dps", "merge_gap", "min_pause", "min_duration",
-              "max_duration", "validate_with_gyro", "min_gyro_time"});
+              "max_duration", "validate_with_gyro", "min_gyro_time", "padding", "padding_fraction"});
   auto& seg = s.segmentation;
   seg.mode = text(g, "mode", seg.mode, "segmentation.", {"both", "auto", "button", "off"});
   seg.accel_threshold =
@@ -109,6 +109,8 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   seg.max_duration = number(g, "max_duration", seg.max_duration, "segmentation.", 1e-9);
   seg.validate_with_gyro = boolean(g, "validate_with_gyro", seg.validate_with_gyro, "segmentation.");
   seg.min_gyro_time = number(g, "min_gyro_time", seg.min_gyro_time, "segmentation.", 0.0);
+  seg.padding = number(g, "padding", seg.padding, "segmentation.", 0.0, 2.0);
+  seg.padding_fraction = number(g, "padding_fraction", seg.padding_fraction, "segmentation.", 0.0, 1.0);
   if (seg.min_duration >= seg.max_duration)
     bad_setting("segmentation.min_duration", "must be below max_duration");
 
@@ -170,7 +172,9 @@ nlohmann::json settings_to_json(const recognizer_settings& s) {
             {"min_duration", s.segmentation.min_duration},
             {"max_duration", s.segmentation.max_duration},
             {"validate_with_gyro", s.segmentation.validate_with_gyro},
-            {"min_gyro_time", s.segmentation.min_gyro_time}}},
+            {"min_gyro_time", s.segmentation.min_gyro_time},
+            {"padding", s.segmentation.padding},
+            {"padding_fraction", s.segmentation.padding_fraction}}},
           {"dtw", {{"band", s.dtw.band_fraction}, {"max_length_ratio", s.dtw.max_length_ratio}}},
           {"training",
            {{"templates",

@@ -60,6 +60,8 @@ nlohmann::json example_to_json(const gesture_example& e) {
           {"amplitude", number_or_null(s.amplitude)},
           {"orientation", orientation},
           {"sub_segments", s.sub_segments},
+          {"lead", s.lead},
+          {"trail", s.trail},
           {"t", s.features.t},
           {"features", rows},
           {"offset", s.offset},
@@ -102,7 +104,7 @@ gesture_example example_from_json(const nlohmann::json& j, const std::string& pa
     for (std::size_t i = 0; i < rows.size(); ++i)
       s.features.t.push_back(duration * static_cast<double>(i) / static_cast<double>(rows.size() - 1));
   }
-  s.duration = s.features.duration();
+  set_padding(s, number_field(j, "lead", path, 0.0), number_field(j, "trail", path, 0.0));
   s.amplitude = number_field(j, "amplitude", path, not_a_number);
   if (j.contains("orientation") && !j.at("orientation").is_null()) {
     const auto o = vector_field(j, "orientation", path, 3);

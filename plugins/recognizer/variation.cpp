@@ -31,7 +31,11 @@ variation compare_prefix(double elapsed, double amplitude, const vec3& orientati
   variation v;
   v.duration = elapsed;
   const auto& t = templ.features.t;
-  if (matched >= 1 && matched <= t.size()) v.speed = ratio(t[matched - 1] - t.front(), elapsed);
+  // The template's time into its stroke: its rows begin `lead` seconds before the stroke.
+  if (matched >= 1 && matched <= t.size()) {
+    const double into = t[matched - 1] - t.front() - templ.lead;
+    if (into > 0.0) v.speed = ratio(into, elapsed);
+  }
   v.amplitude = ratio(amplitude, templ.amplitude);
   v.orientation = offset(orientation, templ.orientation);
   return v;

@@ -63,6 +63,34 @@ TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
   EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.904, 0.01);
 }
 
+TEST(RecognizerAccuracy, AndroidDigitsWithTiltAndPadding) {
+  // The measured better set (docs/recognizer.md): the hand's tilt against gravity instead of the
+  // Euler angles, and each stroke padded by 15 % of its length, at most 0.3 s.
+  gesture_eval_options o;
+  o.csv = data + "android-digits/android_digits.csv";
+  o.protocol = "within";
+  o.group = {"user"};
+  o.train = 5;
+  o.fusion = true;
+  o.closed_set = true;
+  o.params_json =
+      R"({"features": {"channels": ["linear_accel_local", "gyro", "tilt"]}, "segmentation": {"padding": 0.3}})";
+  const auto fused = eval(o);
+  EXPECT_EQ(fused["features"], nlohmann::json({"linear_accel_local", "gyro", "tilt"}));
+  EXPECT_NEAR(fused["accuracy"].get<double>(), 0.928, 0.01);
+  o.closed_set = false;
+  o.open_set = true;
+  const auto open = eval(o);
+  EXPECT_NEAR(open["accuracy"].get<double>(), 0.832, 0.01);
+  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.928, 0.01);
+  // Without fusion (the file's accel + gyro), padding alone.
+  o.fusion = false;
+  o.closed_set = true;
+  o.open_set = false;
+  o.params_json = R"({"segmentation": {"padding": 0.3}})";
+  EXPECT_NEAR(eval(o)["accuracy"].get<double>(), 0.948, 0.01);
+}
+
 TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {
   gesture_eval_options o;
   o.csv = data + "racketsports/racketsports.csv";

@@ -7,6 +7,8 @@
 #include "features.hpp"
 #include "gesture_csv.hpp"
 #include "recording_fusion.hpp"
+#include "recording_preparation.hpp"
+#include "relative_rotation.hpp"
 #include "training.hpp"
 
 using namespace marionette::recognizer;
@@ -64,6 +66,42 @@ TEST(RecognizerFeatures, DefaultsAreHeadingFreeAccelerationGyroAndEulerPooledPer
   EXPECT_EQ(s.channels[1].name, "gyro");
   EXPECT_EQ(s.channels[2].name, "euler");
   EXPECT_EQ(s.normalise, "group");
+}
+
+TEST(RecognizerFeatures, TiltAndRotationSinceTheStartAreWhatTheHandDid) {
+  constexpr double pi = std::numbers::pi;
+  // Held upright (rolled 90 degrees, like the android-digits phone): up is the sensor's +y,
+  // whatever the heading.
+  for (double yaw : {0.0, 0.7, -2.5}) {
+    const vec3 up = up_in_sensor(quat_from_euler({pi / 2, 0.0, yaw}));
+    EXPECT_NEAR(up[0], 0.0, 1e-12);
+    EXPECT_NEAR(up[1], 1.0, 1e-12);
+    EXPECT_NEAR(up[2], 0.0, 1e-12);
+  }
+  // Turning 0.5 rad about the vertical from there is 0.5 rad about the start's sensor y axis.
+  const vec3 r = rotation_since(quat_from_euler({pi / 2, 0.0, 0.3}), quat_from_euler({pi / 2, 0.0, 0.8}));
+  EXPECT_NEAR(r[0], 0.0, 1e-12);
+  EXPECT_NEAR(r[1], 0.5, 1e-12);
+  EXPECT_NEAR(r[2], 0.0, 1e-12);
+  // The quaternion of the angles gives the angles back (the fusion stage's ZYX convention).
+  const auto q = quat_from_euler({0.2, -0.4, 2.0});
+  EXPECT_NEAR(std::atan2(2.0 * (q[0] * q[1] + q[2] * q[3]), 1.0 - 2.0 * (q[1] * q[1] + q[2] * q[2])), 0.2,
+              1e-12);
+  EXPECT_NEAR(std::asin(2.0 * (q[0] * q[2] - q[3] * q[1])), -0.4, 1e-12);
+  EXPECT_NEAR(std::atan2(2.0 * (q[0] * q[3] + q[1] * q[2]), 1.0 - 2.0 * (q[2] * q[2] + q[3] * q[3])), 2.0,
+              1e-12);
+}
+
+TEST(RecognizerFeatures, TiltAndRotationDoNotDependOnTheHeading) {
+  for (const char* name : {"tilt", "rotation"}) {
+    feature_settings s;
+    s.channels = {{name, 1.0}};
+    const auto a = extract_gesture(stroke_facing(0.3), s).features;
+    const auto b = extract_gesture(stroke_facing(2.9), s).features;  // across +-pi from the first
+    ASSERT_EQ(a.values.size(), b.values.size());
+    for (std::size_t i = 0; i < a.values.size(); ++i)
+      EXPECT_NEAR(a.values[i], b.values[i], 1e-9) << name << i;
+  }
 }
 
 TEST(RecognizerFeatures, LocalAccelerationDoesNotDependOnTheHeading) {

@@ -19,8 +19,9 @@ std::vector<gesture_class> trained_classes(const recognizer_settings& s) {
     const std::pair<double, double> takes[] = {{1.0, 0.9},  {1.2, 1.0}, {1.4, 1.1},
                                                {1.2, 1.05}, {1.1, 1.0}, {1.3, 1.0}};
     for (auto [duration, gain] : takes) {
-      const auto frames = gesture_frames(synthetic_gesture(shape, duration, gain), s.segmentation);
-      c.examples.push_back({"e" + std::to_string(c.examples.size()), extract_gesture(frames, s.features)});
+      std::string id = "e";  // appended, not "e" + ...: gcc 12 warns falsely (-Wrestrict) on that
+      id += std::to_string(c.examples.size());
+      c.examples.push_back({id, recorded_gesture(synthetic_gesture(shape, duration, gain), s)});
     }
     train_class(c, s.training, s.dtw);
     classes.push_back(std::move(c));
@@ -68,11 +69,14 @@ TEST(RecognizerLive, EarlyRecognitionLeadsWithTheRightClassBeforeTheEnd) {
   const auto classes = trained_classes(s);
   live_recognizer live(s, &classes);
   const auto reports = replay(live, synthetic_gesture(0, 1.2, 1.0));
-  double end_t = -1;
+  double end_t = -1, stroke_end_t = -1;
   std::vector<const gesture_report*> partials;
   for (const auto& r : reports) {
     if (r.kind == MAR_GESTURE_PARTIAL) partials.push_back(&r);
-    if (r.kind == MAR_GESTURE_END) end_t = r.t;
+    if (r.kind == MAR_GESTURE_END) {
+      end_t = r.t;
+      stroke_end_t = r.end_t;
+    }
   }
   ASSERT_GE(partials.size(), 3u);
   ASSERT_GT(end_t, 0);
@@ -84,10 +88,11 @@ TEST(RecognizerLive, EarlyRecognitionLeadsWithTheRightClassBeforeTheEnd) {
   EXPECT_EQ(late->name, "circle");
   EXPECT_LT(late->t, end_t);
   EXPECT_GT(partials.back()->progress, partials.front()->progress);
-  // While the motion lasts, the partial speed follows the template's pace (1x here).
+  // While the motion lasts (up to its last moving sample; partials go on during the merge gap
+  // after it), the partial speed follows the template's pace (1x here).
   const gesture_report* moving = nullptr;
   for (const auto* p : partials)
-    if (p->progress < 0.99) moving = p;
+    if (p->progress < 0.99 && p->t <= stroke_end_t) moving = p;
   ASSERT_NE(moving, nullptr);
   EXPECT_NEAR(moving->var.speed, 1.0, 0.15);
 }
@@ -113,4 +118,27 @@ TEST(RecognizerLive, GestureReplayedFasterReadsItsSpeed) {
   EXPECT_NEAR(result->var.duration, 0.8, 0.15);
   EXPECT_NEAR(result->var.amplitude, 1.3 / 1.025, 0.1);
   EXPECT_NEAR(result->var.orientation[2], 0.0, 0.05);
+}
+
+TEST(RecognizerLive, FinishedGestureIsFeaturisedLikeARecordedOne) {
+  // The live stream and a recorded example (eval, REST samples) take the same padded cut and the
+  // same features, so templates from either match the other.
+  recognizer_settings s;
+  s.segmentation.padding = 0.3;
+  s.features.channels = {{"linear_accel_local", 1.0}, {"gyro", 1.0}, {"tilt", 1.0}};
+  const auto classes = trained_classes(s);
+  live_recognizer live(s, &classes);
+  const auto frames = synthetic_gesture(2, 1.3, 1.0);
+  std::shared_ptr<const gesture_sample> live_sample;
+  for (const auto& r : replay(live, frames))
+    if (r.kind == MAR_GESTURE_END) live_sample = r.sample;
+  ASSERT_NE(live_sample, nullptr);
+  const gesture_sample recorded = recorded_gesture(frames, s);
+  EXPECT_GT(recorded.lead, 0.1);
+  EXPECT_DOUBLE_EQ(live_sample->lead, recorded.lead);
+  EXPECT_DOUBLE_EQ(live_sample->trail, recorded.trail);
+  EXPECT_DOUBLE_EQ(live_sample->duration, recorded.duration);
+  ASSERT_EQ(live_sample->features.values.size(), recorded.features.values.size());
+  for (std::size_t i = 0; i < recorded.features.values.size(); ++i)
+    EXPECT_DOUBLE_EQ(live_sample->features.values[i], recorded.features.values[i]) << i;
 }

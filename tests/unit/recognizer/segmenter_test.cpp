@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "recording_preparation.hpp"
 #include "segmenter.hpp"
 
 using namespace marionette::recognizer;
@@ -78,4 +79,33 @@ TEST(RecognizerSegmenter, ButtonPressStartsAndReleaseEnds) {
   EXPECT_NEAR(segments[0].end_t, 2.2, 1e-9);
   EXPECT_TRUE(segments[0].by_button);
   EXPECT_EQ(segments[0].sub_segments, 2u);  // the pause of 0.3 s inside splits it
+}
+
+TEST(RecognizerSegmenter, PaddingExtendsTheCutByAFractionOfTheStrokeWithinTheRecording) {
+  segmentation_settings s;  // 15 % of the stroke (the default fraction), at most 0.3 s (and merge_gap after)
+  s.padding = 0.3;
+  // A 1 s stroke gets 0.15 s on both sides; a 4 s one 0.3 s.
+  for (auto [start, end, pad] : {std::tuple{1.0, 2.0, 0.15}, std::tuple{1.0, 5.0, 0.3}}) {
+    const auto frames = frames_with({{start, end}}, end + 2.0);
+    double lead = -1, trail = -1;
+    bool cut = false;
+    const auto g = gesture_frames(frames, s, nullptr, &cut, &lead, &trail);
+    ASSERT_TRUE(cut);
+    EXPECT_NEAR(g.front().t, start - pad, 1e-6);
+    EXPECT_NEAR(g.back().t, end + pad, 1e-6);
+    EXPECT_NEAR(lead, pad, 1e-6);
+    EXPECT_NEAR(trail, pad, 1e-6);
+  }
+  // At the recording's first sample there is nothing before it to add.
+  const auto early = frames_with({{0.0, 1.0}}, 3.0);
+  double lead = -1, trail = -1;
+  const auto g = gesture_frames(early, s, nullptr, nullptr, &lead, &trail);
+  EXPECT_DOUBLE_EQ(g.front().t, 0.0);
+  EXPECT_DOUBLE_EQ(lead, 0.0);
+  EXPECT_NEAR(trail, 0.15, 0.011);  // 15 % of the stroke, on the 10 ms grid
+  // Without padding the cut is the stroke.
+  s.padding = 0.0;
+  const auto bare = gesture_frames(frames_with({{1.0, 2.0}}, 4.0), s);
+  EXPECT_NEAR(bare.front().t, 1.0, 1e-6);
+  EXPECT_NEAR(bare.back().t, 2.0, 1e-6);
 }

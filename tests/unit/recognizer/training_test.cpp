@@ -25,7 +25,11 @@ gesture_example ramp(const std::string& id, double gain, std::size_t n = 20) {
 TEST(RecognizerTraining, TemplateIsTheExampleClosestToTheOthers) {
   gesture_class c;
   c.name = "ramp";
-  for (double g : {1.0, 1.2, 1.1, 2.0}) c.examples.push_back(ramp("g" + std::to_string(g), g));
+  for (double g : {1.0, 1.2, 1.1, 2.0}) {
+    std::string id = "g";  // appended: gcc 12 warns falsely (-Wrestrict) on "g" + std::to_string
+    id += std::to_string(g);
+    c.examples.push_back(ramp(id, g));
+  }
   training_settings s;
   s.threshold_rule = "paper";
   train_class(c, s, {});

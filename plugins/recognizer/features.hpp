@@ -32,10 +32,10 @@ struct feature_channel {
 };
 
 struct feature_settings {
-  // Default: the paper's features (gravity-free acceleration, angular rate, Euler angles), the
-  // acceleration taken relative to the heading at the gesture's start (docs/recognizer.md; "tilt"
-  // in place of "euler", with segmentation.padding, measures better but is not the default yet).
-  std::vector<feature_channel> channels{{"linear_accel_local", 1.0}, {"gyro", 1.0}, {"euler", 1.0}};
+  // Default: the paper's gravity-free acceleration (taken relative to the heading at the
+  // gesture's start) and angular rate, with the orientation as the hand's tilt against gravity
+  // instead of Euler angles: heading-free, and 2 points better within a user (docs/recognizer.md).
+  std::vector<feature_channel> channels{{"linear_accel_local", 1.0}, {"gyro", 1.0}, {"tilt", 1.0}};
   // "group" (default): each channel group of each gesture is centred per axis and divided by one
   // standard deviation pooled over its axes, so a vector keeps its direction; "zscore": each axis
   // divided by its own standard deviation; "none": values as they are. A floor keeps still

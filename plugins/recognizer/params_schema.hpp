@@ -13,7 +13,7 @@ inline constexpr char recognizer_params_schema[] = R"json({
       "properties": {
         "channels": {
           "type": "array", "minItems": 1,
-          "default": [{"name": "linear_accel_local", "weight": 1.0}, {"name": "gyro", "weight": 1.0}, {"name": "euler", "weight": 1.0}],
+          "default": [{"name": "linear_accel_local", "weight": 1.0}, {"name": "gyro", "weight": 1.0}, {"name": "tilt", "weight": 1.0}],
           "items": {"type": "object", "additionalProperties": false, "required": ["name"],
                     "properties": {"name": {"type": "string", "enum": ["linear_accel", "linear_accel_local", "linear_accel_body", "gyro", "euler", "rotation", "tilt", "accel", "mag", "extra"]},
                                    "weight": {"type": "number", "minimum": 0, "default": 1.0}}}
@@ -35,7 +35,7 @@ inline constexpr char recognizer_params_schema[] = R"json({
         "max_duration": {"type": "number", "exclusiveMinimum": 0, "default": 10},
         "validate_with_gyro": {"type": "boolean", "default": true},
         "min_gyro_time": {"type": "number", "minimum": 0, "default": 0.04},
-        "padding": {"type": "number", "minimum": 0, "maximum": 2, "default": 0},
+        "padding": {"type": "number", "minimum": 0, "maximum": 2, "default": 0.3},
         "padding_fraction": {"type": "number", "minimum": 0, "maximum": 1, "default": 0.15}
       }
     },

@@ -33,8 +33,8 @@ struct segmentation_settings {
   // Each threshold-detected gesture is extended on both sides by padding_fraction of its
   // duration, at most `padding` seconds (and after the end at most merge_gap; bounded by the
   // data): the thresholds cut a stroke's soft start and end, whose length scales with the stroke.
-  // 0 (default, no padding); 0.3 s measures better (docs/recognizer.md).
-  double padding = 0.0;
+  // 0.3 s by default (0: the thresholds' cut as it is; docs/recognizer.md).
+  double padding = 0.3;
   double padding_fraction = 0.15;
 };
 

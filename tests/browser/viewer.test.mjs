@@ -106,7 +106,7 @@ test('it connects, frames increase and the scene is drawn', async () => {
 });
 
 test('a gesture from the replayed recording appears in the page', async () => {
-  // the loop recognizes digit0 at about 4 s, digit1 at 8 s and digit4 at 14 s of its 46 s
+  // the loop recognizes digit1 at about 8 s, digit4 at 14 s and digit0 at 19 s of its 46 s
   await page.waitForSelector('#gesture-log li.recognized', { timeout: 60000 });
   const line = await page.locator('#gesture-log li.recognized').first().textContent();
   assert.match(line, /recognized digit[014]: distance [0-9.]+ ≤ [0-9.]+; speed/);

@@ -60,41 +60,50 @@ TEST(RecognizerChain, ReplayedDigitsAreRecognizedOnTheGestureTopic) {
   ws_client ws(d.port(), "/ws?topics=gesture");
   ASSERT_TRUE(ws.read_json(10s));  // skeleton
 
+  // The replay's first four recordings: digit0/11 (rejected, data/demo/README.md: its nearest
+  // template a digit 0 just over the threshold), digit1/11, digit4/11 and digit0/12.
   const csv_recording rec = read_csv_recording(demo_replay_path());
   csv_sensor_feed feed(sensor_port, rec.header);
   std::vector<json> all;
-  std::thread sender([&] { feed.send(rec, 0.0, 15.1); });
-  read_until(ws, 30s, [&](const json& m) {
+  std::thread sender([&] { feed.send(rec, 0.0, 20.3); });
+  read_until(ws, 40s, [&](const json& m) {
     all.push_back(m);
     return std::count_if(all.begin(), all.end(), [](const json& e) { return e["event"] == "recognized"; }) >=
            3;
   });
   sender.join();
 
-  std::vector<json> recognized, partials;
+  std::vector<json> recognized, rejected, partials_before_last;
   for (const auto& e : all) {
     if (e["event"] == "recognized") recognized.push_back(e);
-    if (e["event"] == "partial" && recognized.empty()) partials.push_back(e);
+    if (e["event"] == "rejected") rejected.push_back(e);
+    if (e["event"] == "partial" && recognized.size() == 2) partials_before_last.push_back(e);
   }
   ASSERT_EQ(recognized.size(), 3u) << d.stderr_text();
-  const demo_gesture expected[] = {digit0_11, digit1_11, digit4_11};
+  const demo_gesture expected[] = {digit1_11, digit4_11, digit0_12};
   for (size_t i = 0; i < 3; ++i) {
     EXPECT_EQ(recognized[i]["name"], expected[i].name) << recognized[i].dump();
     expect_segment(recognized[i], expected[i]);
     EXPECT_LE(recognized[i]["distance"].get<double>(), recognized[i]["threshold"].get<double>());
     EXPECT_GT(recognized[i]["features"]["speed"].get<double>(), 0.0);
   }
+  // The one gesture not recognized is the first digit 0, and its nearest class is digit0.
+  ASSERT_LE(rejected.size(), 1u);
+  for (const auto& e : rejected) {
+    expect_segment(e, digit0_11);
+    ASSERT_FALSE(e["candidates"].empty()) << e.dump();
+    EXPECT_EQ(e["candidates"][0]["name"], "digit0") << e.dump();
+  }
   // Early recognition: partial events lead with the class before the gesture ends.
-  ASSERT_FALSE(partials.empty());
-  EXPECT_EQ(partials.back()["name"], "digit0");
-  EXPECT_LT(partials.back()["t"].get<double>(), recognized[0]["t"].get<double>());
-  // Every gesture started and ended once, and nothing was rejected.
+  ASSERT_FALSE(partials_before_last.empty());
+  EXPECT_EQ(partials_before_last.back()["name"], "digit0");
+  EXPECT_LT(partials_before_last.back()["t"].get<double>(), recognized[2]["t"].get<double>());
+  // Every gesture started and ended once.
   const auto count = [&](const char* event) {
     return std::count_if(all.begin(), all.end(), [&](const json& e) { return e["event"] == event; });
   };
-  EXPECT_EQ(count("start"), 3);
-  EXPECT_EQ(count("end"), 3);
-  EXPECT_EQ(count("rejected"), 0);
+  EXPECT_EQ(count("start"), 4);
+  EXPECT_EQ(count("end"), 4);
 
   const json stage = pipeline_stage(d.port(), "sensor");
   EXPECT_EQ(stage_value(stage, "dropped"), 0.0) << stage.dump();

@@ -103,10 +103,12 @@ struct chain_run {
   std::string log;
 };
 
-// Where the demo's first digit 0 (digit0/11) is over, in the rest before the digit 1.
-constexpr double rest_after_digit0 = 4.9;
+// The demo replay's second digit 0 (digit0/12, data/demo/README.md): the stream starts in the
+// rest before it, and from where it is over, in the rest before the next digit 1, the hand is
+// held still.
+constexpr double rest_before_digit0 = 14.6, rest_after_digit0 = 19.7;
 
-// Streams digit0/11 and then the hand held still, with the digit's own segment [from, to)
+// Streams digit0/12 and then the hand held still, with the digit's own segment [from, to)
 // performed `faster` times faster (1: as recorded).
 chain_run run_chain(double faster, double from, double to) {
   daemon_process d(plugin_config(json::array({
@@ -138,7 +140,8 @@ chain_run run_chain(double faster, double from, double to) {
   EXPECT_TRUE(skeleton && (*skeleton)["type"] == "skeleton");
 
   // The clip (7.5 s) has played out and the arm is back at rest well before the end.
-  csv_recording rec = held_still_after(read_csv_recording(demo_replay_path()), rest_after_digit0, 13.0);
+  csv_recording rec =
+      held_still_after(read_csv_recording(demo_replay_path()), rest_after_digit0, rest_after_digit0 + 8.1);
   if (faster != 1.0) rec = faster_recording(rec, faster, from, to);
   // Pose frames caused by a sample carry its time; those of the idle timer (a quiet sensor,
   // before the stream and on a stall) carry wall-clock time and are left out.
@@ -148,7 +151,7 @@ chain_run run_chain(double faster, double from, double to) {
     return it != sample_times.end() && *it <= t + 1e-6;
   };
   csv_sensor_feed feed(sensor_port, rec.header);
-  std::thread sender([&] { feed.send(rec, 0.0, 1e9); });
+  std::thread sender([&] { feed.send(rec, rest_before_digit0, 1e9); });
   read_until(ws, 40s, [&](const json& m) {
     if (m["type"] == "gesture" && m["event"] == "recognized" && run.recognized.is_null()) run.recognized = m;
     if (m["type"] != "pose" || !caused_by_a_sample(m["t"].get<double>())) return false;

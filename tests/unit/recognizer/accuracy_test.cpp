@@ -48,24 +48,30 @@ TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
   const auto plain = eval(o);
   EXPECT_EQ(plain["tested"], 250);
   EXPECT_NEAR(plain["accuracy"].get<double>(), 0.824, 0.01);
-  // The shipped defaults over the fusion stage's output (the paper's features).
+  // The shipped defaults over the fusion stage's output: gravity-free acceleration, angular
+  // rate and the hand's tilt against gravity, each stroke padded by 15 % of its length, at most
+  // 0.3 s (docs/recognizer.md).
   o.params_json = "{}";
   o.fusion = true;
   const auto fused = eval(o);
-  EXPECT_EQ(fused["features"], nlohmann::json({"linear_accel_local", "gyro", "euler"}));
+  EXPECT_EQ(fused["features"], nlohmann::json({"linear_accel_local", "gyro", "tilt"}));
   EXPECT_EQ(fused["segmented"], 300);
-  EXPECT_NEAR(fused["accuracy"].get<double>(), 0.908, 0.01);
+  EXPECT_NEAR(fused["accuracy"].get<double>(), 0.928, 0.01);
   // Open set with the default threshold rule: both figures recorded in the docs.
   o.closed_set = false;
   o.open_set = true;
   const auto open = eval(o);
-  EXPECT_NEAR(open["accuracy"].get<double>(), 0.812, 0.01);
-  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.904, 0.01);
+  EXPECT_NEAR(open["accuracy"].get<double>(), 0.832, 0.01);
+  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.928, 0.01);
+  // Without fusion (the file's accel + gyro): the defaults' padding alone.
+  o.fusion = false;
+  o.closed_set = true;
+  o.open_set = false;
+  EXPECT_NEAR(eval(o)["accuracy"].get<double>(), 0.948, 0.01);
 }
 
-TEST(RecognizerAccuracy, AndroidDigitsWithTiltAndPadding) {
-  // The measured better set (docs/recognizer.md): the hand's tilt against gravity instead of the
-  // Euler angles, and each stroke padded by 15 % of its length, at most 0.3 s.
+TEST(RecognizerAccuracy, AndroidDigitsWithThePapersEulerAnglesAndNoPadding) {
+  // The earlier defaults, the paper's features as they are: 2 points lower closed and open.
   gesture_eval_options o;
   o.csv = data + "android-digits/android_digits.csv";
   o.protocol = "within";
@@ -74,21 +80,15 @@ TEST(RecognizerAccuracy, AndroidDigitsWithTiltAndPadding) {
   o.fusion = true;
   o.closed_set = true;
   o.params_json =
-      R"({"features": {"channels": ["linear_accel_local", "gyro", "tilt"]}, "segmentation": {"padding": 0.3}})";
+      R"({"features": {"channels": ["linear_accel_local", "gyro", "euler"]}, "segmentation": {"padding": 0}})";
   const auto fused = eval(o);
-  EXPECT_EQ(fused["features"], nlohmann::json({"linear_accel_local", "gyro", "tilt"}));
-  EXPECT_NEAR(fused["accuracy"].get<double>(), 0.928, 0.01);
+  EXPECT_EQ(fused["features"], nlohmann::json({"linear_accel_local", "gyro", "euler"}));
+  EXPECT_NEAR(fused["accuracy"].get<double>(), 0.908, 0.01);
   o.closed_set = false;
   o.open_set = true;
   const auto open = eval(o);
-  EXPECT_NEAR(open["accuracy"].get<double>(), 0.832, 0.01);
-  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.928, 0.01);
-  // Without fusion (the file's accel + gyro), padding alone.
-  o.fusion = false;
-  o.closed_set = true;
-  o.open_set = false;
-  o.params_json = R"({"segmentation": {"padding": 0.3}})";
-  EXPECT_NEAR(eval(o)["accuracy"].get<double>(), 0.948, 0.01);
+  EXPECT_NEAR(open["accuracy"].get<double>(), 0.812, 0.01);
+  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.904, 0.01);
 }
 
 TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {

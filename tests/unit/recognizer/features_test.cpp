@@ -59,12 +59,12 @@ gesture_class one_template_class(const std::string& name, std::vector<double> va
 
 }  // namespace
 
-TEST(RecognizerFeatures, DefaultsAreHeadingFreeAccelerationGyroAndEulerPooledPerGroup) {
+TEST(RecognizerFeatures, DefaultsAreHeadingFreeAccelerationGyroAndTiltPooledPerGroup) {
   const feature_settings s;
   ASSERT_EQ(s.channels.size(), 3u);
   EXPECT_EQ(s.channels[0].name, "linear_accel_local");
   EXPECT_EQ(s.channels[1].name, "gyro");
-  EXPECT_EQ(s.channels[2].name, "euler");
+  EXPECT_EQ(s.channels[2].name, "tilt");
   EXPECT_EQ(s.normalise, "group");
 }
 

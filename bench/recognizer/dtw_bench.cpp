@@ -77,7 +77,22 @@ void BM_plain_two_row_full_dtw(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
 }
 
+// The recognizer's fast path at a 10 % band (the measure; the stage's default is 20 %).
 void BM_band_dtw_10_percent(benchmark::State& state) {
+  const auto& p = data();
+  dtw_settings settings;
+  settings.band_fraction = 0.1;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(dtw_distance(p.a[k % 16], p.b[k % 16], settings).distance);
+    ++k;
+  }
+  state.counters["comparisons_per_second"] =
+      benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
+}
+
+// The same at the stage's default band (20 %).
+void BM_band_dtw_default_band(benchmark::State& state) {
   const auto& p = data();
   std::size_t k = 0;
   for (auto _ : state) {
@@ -132,5 +147,6 @@ void BM_live_sample_50_templates(benchmark::State& state) {
 
 BENCHMARK(BM_plain_two_row_full_dtw);
 BENCHMARK(BM_band_dtw_10_percent);
+BENCHMARK(BM_band_dtw_default_band);
 BENCHMARK(BM_live_sample_50_templates);
 BENCHMARK_MAIN();

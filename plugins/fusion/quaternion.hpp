@@ -101,6 +101,25 @@ inline quat from_matrix(const std::array<double, 9>& r) {
   return normalized(q);
 }
 
+// The axis times the angle of a unit quaternion, the shorter way round (angle in [0, pi]): the
+// inverse of from_rotation_vector(v, 1).
+inline vec3 to_rotation_vector(quat q) {
+  if (q.w < 0.0) q = {-q.w, -q.x, -q.y, -q.z};
+  const double s = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+  // Near the identity angle / sin(angle / 2) tends to 2.
+  const double k = s > 1e-9 ? 2.0 * std::atan2(s, q.w) / s : 2.0;
+  return {k * q.x, k * q.y, k * q.z};
+}
+
+// The quaternion of roll, pitch, yaw (the ZYX sequence of to_euler): its inverse.
+inline quat from_euler(const vec3& euler) {
+  const double cr = std::cos(0.5 * euler[0]), sr = std::sin(0.5 * euler[0]);
+  const double cp = std::cos(0.5 * euler[1]), sp = std::sin(0.5 * euler[1]);
+  const double cy = std::cos(0.5 * euler[2]), sy = std::sin(0.5 * euler[2]);
+  return {cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+          cr * cp * sy - sr * sp * cy};
+}
+
 // Roll, pitch, yaw (aerospace ZYX sequence: q = yaw about z, then pitch about y, then roll about x).
 inline vec3 to_euler(const quat& q) {
   const double roll = std::atan2(2.0 * (q.w * q.x + q.y * q.z), 1.0 - 2.0 * (q.x * q.x + q.y * q.y));

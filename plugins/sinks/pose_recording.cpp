@@ -3,8 +3,6 @@
 #include <fmt/format.h>
 #include <marionette/stream_json.hpp>
 
-#include <cmath>
-#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 

@@ -2,8 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
-#include <iterator>
 #include <nlohmann/json.hpp>
 
 namespace marionette::ws {

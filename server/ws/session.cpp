@@ -116,13 +116,20 @@ void session::handle_control(const std::string& text) {
   if (const auto* refused = std::get_if<control_refusal>(&parsed))
     return offer(std::make_shared<const std::string>(reply_text(*refused)), false);
   const auto& command = std::get<control_command>(parsed);
-  if (command.kind == control_kind::subscribe) topics_ = command.topics;
+  if (command.kind == control_kind::subscribe) {
+    std::lock_guard lock(mutex_);
+    topics_ = command.topics;
+    // A pose still waiting from before would reach the client after the reply.
+    if (!(command.topics & topic_bit(topic::pose))) pending_pose_.reset();
+  }
   offer(std::make_shared<const std::string>(reply_text(command)), false);
 }
 
 void session::offer(std::shared_ptr<const std::string> text, bool is_pose) {
   std::lock_guard lock(mutex_);
   if (closing_) return;
+  // The hub read the topics before offering; a subscribe in between has the last word.
+  if (is_pose && !(topics_ & topic_bit(topic::pose))) return;
   if (is_pose) {
     if (pending_pose_) hub_.poses_replaced.fetch_add(1, std::memory_order_relaxed);
     pending_pose_ = std::move(text);

@@ -12,7 +12,10 @@ namespace fs = std::filesystem;
 class StaticFilesTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    base_ = fs::path(::testing::TempDir()) / "marionette-static-test";
+    // One folder per test: ctest runs the tests of this fixture in parallel processes.
+    std::string folder = "marionette-static-test-";
+    folder.append(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    base_ = fs::path(::testing::TempDir()) / folder;
     fs::remove_all(base_);
     fs::create_directories(base_ / "web" / "js");
     write(base_ / "web" / "index.html", "<h1>hi</h1>");

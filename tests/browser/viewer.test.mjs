@@ -71,13 +71,18 @@ test('controls are buttons and labelled inputs, reachable by keyboard', async ()
     return out;
   });
   assert.deepEqual(problems, []);
-  // Tab reaches a control, and Enter on a focused tab button switches the panel.
+  // Tab reaches a control, and Enter on a focused tab button switches the panel. The check is on
+  // the panels themselves: a control inside one can be empty, and an empty element has no size.
+  const shown = () => page.evaluate(() => ({
+    panels: Array.from(document.querySelectorAll('.tab')).filter((s) => s.checkVisibility()).map((s) => s.id),
+    selected: Array.from(document.querySelectorAll('#tabs button[aria-selected="true"]')).map((b) => b.dataset.tab),
+  }));
   await page.focus('#tabs button[data-tab="templates"]');
   await page.keyboard.press('Enter');
-  assert.ok(await page.locator('#tpl-name').isVisible(), 'templates panel shown from the keyboard');
+  assert.deepEqual(await shown(), { panels: ['tab-templates'], selected: ['templates'] }, 'templates panel shown from the keyboard');
   await page.focus('#tabs button[data-tab="live"]');
   await page.keyboard.press('Enter');
-  assert.ok(await page.locator('#gesture-log').isVisible(), 'back to the live panel');
+  assert.deepEqual(await shown(), { panels: ['tab-live'], selected: ['live'] }, 'back to the live panel');
 });
 
 test('it connects, frames increase and the scene is drawn', async () => {

@@ -162,7 +162,10 @@ const connection = new stream_connection({ topics: ['pose', 'gesture', 'motion']
 // --- tabs and toggles ------------------------------------------------------------------------
 for (const tab of document.querySelectorAll('#tabs button')) {
   tab.addEventListener('click', () => {
-    for (const t of document.querySelectorAll('#tabs button')) t.classList.toggle('active', t === tab);
+    for (const t of document.querySelectorAll('#tabs button')) {
+      t.classList.toggle('active', t === tab);
+      t.setAttribute('aria-selected', String(t === tab));
+    }
     for (const s of document.querySelectorAll('.tab')) s.classList.toggle('active', s.id === `tab-${tab.dataset.tab}`);
   });
 }

@@ -64,10 +64,11 @@ recognizer_stage::recognizer_stage(sdk::host_ref host, const nlohmann::json& par
   if (dims_ == 0)
     throw sdk::bad_params("features.channels: no channel a motion sample carries (\"extra\" is for files)");
   const std::string dir = host.data_dir();
-  if (!dir.empty()) store_path_ = std::filesystem::path(dir) / settings_.store_file;
+  if (!dir.empty()) file_ = template_file(std::filesystem::path(dir) / settings_.store_file, dims_);
+  const auto& store_path = file_.path();
   // The seed is read only while there is no store: afterwards the user's edits (deletions too) win.
   const bool seed =
-      !settings_.initial_templates.empty() && (store_path_.empty() || !std::filesystem::exists(store_path_));
+      !settings_.initial_templates.empty() && (store_path.empty() || !std::filesystem::exists(store_path));
   if (seed) {
     if (!std::filesystem::is_regular_file(settings_.initial_templates))
       throw sdk::bad_params("initial_templates: " + settings_.initial_templates + ": no such file");
@@ -76,12 +77,15 @@ recognizer_stage::recognizer_stage(sdk::host_ref host, const nlohmann::json& par
     } catch (const std::exception& e) {
       throw sdk::bad_params(std::string("initial_templates: ") + e.what());
     }
-  } else if (!store_path_.empty()) {
-    classes_ = load_store(store_path_, dims_);
+  } else if (!store_path.empty()) {
+    classes_ = load_store(store_path, dims_);
   }
   for (auto& c : classes_) train_class(c, settings_.training, settings_.dtw);
   for (const auto& c : classes_) next_example_ += c.examples.size();
-  if (seed && !store_path_.empty()) save_store(store_path_, classes_, dims_);
+  if (seed)
+    save();
+  else
+    file_.text(classes_);  // the examples' text is made now, at start, not at the first edit
   live_ = std::make_unique<live_recognizer>(settings_, &classes_);
   state_ext_.describe = &recognizer_stage::describe_state;
   add_routes();
@@ -98,7 +102,7 @@ size_t recognizer_stage::describe_state(const mar_stage* stage, char* buffer, si
   std::size_t examples = 0;
   for (const auto& c : self->classes_) examples += c.examples.size();
   const std::string text = nlohmann::json{
-      {"file", self->store_path_.string()},
+      {"file", self->file_.path().string()},
       {"classes", self->classes_.size()},
       {"examples", examples}}.dump();
   if (size > 0) {
@@ -109,10 +113,7 @@ size_t recognizer_stage::describe_state(const mar_stage* stage, char* buffer, si
   return text.size();
 }
 
-void recognizer_stage::save() {
-  if (store_path_.empty()) return;
-  save_store(store_path_, classes_, dims_);
-}
+void recognizer_stage::save() { file_.save(classes_); }
 
 void recognizer_stage::changed() {
   live_->classes_changed();
@@ -193,7 +194,7 @@ void recognizer_stage::add_routes() {
   rest().add("GET", "/api/templates", false, [this](const sdk::http_request& r) {
     if (r.target.find("export=1") != std::string_view::npos ||
         r.target.find("export=true") != std::string_view::npos)
-      return sdk::http_response::json(store_to_json(classes_, dims_));
+      return sdk::http_response{200, "application/json", file_.text(classes_)};
     nlohmann::json list = nlohmann::json::array();
     for (const auto& c : classes_) list.push_back(class_to_json(c, false));
     return sdk::http_response::json({{"templates", list}, {"dims", dims_}});
@@ -214,8 +215,12 @@ void recognizer_stage::add_routes() {
         for (const auto& c : incoming)
           for (const auto& old : classes_)
             if (old.name == c.name) throw sdk::http_error(409, "template exists", c.name);
-      if (replace) classes_.clear();
+      if (replace) {
+        classes_.clear();
+        file_.forget_all();
+      }
       for (auto& c : incoming) {
+        file_.forget(c.name);
         train_class(c, settings_.training, settings_.dtw);
         next_example_ += c.examples.size();
         classes_.push_back(std::move(c));
@@ -247,6 +252,7 @@ void recognizer_stage::add_routes() {
       c.threshold_fixed = true;
     }
     train_class(c, settings_.training, settings_.dtw);
+    file_.forget(c.name);
     classes_.push_back(std::move(c));
     changed();
     return sdk::http_response::json(class_to_json(classes_.back(), false), 201);
@@ -284,6 +290,7 @@ void recognizer_stage::add_routes() {
       }
     }
     train_class(updated, settings_.training, settings_.dtw);
+    if (body.contains("examples")) file_.forget(c.name);  // the new examples may reuse the ids
     c = std::move(updated);
     changed();
     return sdk::http_response::json(class_to_json(c, false));

@@ -47,7 +47,7 @@ class recognizer_stage final : public sdk::stage {
 
   recognizer_settings settings_;
   std::size_t dims_ = 0;
-  std::filesystem::path store_path_;
+  template_file file_;  // the store in the data dir (none without one)
   std::vector<gesture_class> classes_;
   std::unique_ptr<live_recognizer> live_;
   // Live capture of an example.

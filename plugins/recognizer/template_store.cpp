@@ -223,9 +223,40 @@ std::vector<gesture_class> load_store(const std::filesystem::path& file, std::si
   }
 }
 
-void save_store(const std::filesystem::path& file, const std::vector<gesture_class>& classes,
-                std::size_t dims) {
-  sdk::write_file_atomically(file, store_to_json(classes, dims).dump());
+std::string template_file::text(const std::vector<gesture_class>& classes) {
+  decltype(examples_) kept;
+  std::string out = nlohmann::json{{"version", 1}, {"dims", dims_}}.dump();
+  out.pop_back();  // the closing brace: "classes" follows
+  out += R"(,"classes":[)";
+  for (std::size_t i = 0; i < classes.size(); ++i) {
+    const gesture_class& c = classes[i];
+    nlohmann::json summary = class_to_json(c, false);
+    summary.erase("examples");
+    if (i > 0) out += ',';
+    out += summary.dump();
+    out.pop_back();
+    out += R"(,"examples":[)";
+    auto& cached = examples_[c.name];
+    auto& keep = kept[c.name];
+    for (std::size_t k = 0; k < c.examples.size(); ++k) {
+      const gesture_example& e = c.examples[k];
+      // Moved over node by node, so that a throw half-way leaves no emptied entry behind.
+      auto node = cached.extract(e.id);
+      auto& example = node ? keep.insert(std::move(node)).position->second
+                           : keep.insert_or_assign(e.id, example_to_json(e).dump()).first->second;
+      if (k > 0) out += ',';
+      out += example;
+    }
+    out += "]}";
+  }
+  out += "]}";
+  examples_ = std::move(kept);
+  return out;
+}
+
+void template_file::save(const std::vector<gesture_class>& classes) {
+  if (path_.empty()) return;
+  sdk::write_file_atomically(path_, text(classes));
 }
 
 }  // namespace marionette::recognizer

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -27,9 +28,32 @@ gesture_class class_from_json(const nlohmann::json& j, std::size_t dims);
 nlohmann::json store_to_json(const std::vector<gesture_class>& classes, std::size_t dims);
 std::vector<gesture_class> store_from_json(const nlohmann::json& j, std::size_t dims);
 
-// File I/O: missing file = empty set; save replaces the file atomically.
+// Reads a store's file: a missing file is an empty set; errors name the file and the field.
 std::vector<gesture_class> load_store(const std::filesystem::path& file, std::size_t dims);
-void save_store(const std::filesystem::path& file, const std::vector<gesture_class>& classes,
-                std::size_t dims);
+
+// The store's file as a stage keeps it, rewritten after every edit. An example never changes once
+// made, so the JSON text of each one is kept between saves and an edit serialises only its new
+// examples and the classes' short summaries: serialising the whole set again held the pipeline
+// thread for milliseconds per hundred kilobytes of examples. Whoever replaces a class's examples
+// calls forget() for the class first, since the new ones may reuse the old ids.
+class template_file {
+ public:
+  template_file() = default;  // no file: save() does nothing, text() still works
+  template_file(std::filesystem::path path, std::size_t dims) : path_(std::move(path)), dims_(dims) {}
+
+  const std::filesystem::path& path() const { return path_; }
+  void forget(const std::string& class_name) { examples_.erase(class_name); }
+  void forget_all() { examples_.clear(); }
+
+  // The whole set, equal as JSON to store_to_json(classes, dims); keeps only what it used.
+  std::string text(const std::vector<gesture_class>& classes);
+  // Replaces the file atomically with text(classes).
+  void save(const std::vector<gesture_class>& classes);
+
+ private:
+  std::filesystem::path path_;
+  std::size_t dims_ = 0;
+  std::map<std::string, std::map<std::string, std::string>> examples_;  // class -> id -> JSON text
+};
 
 }  // namespace marionette::recognizer

@@ -167,6 +167,47 @@ TEST(RecognizerStage, TemplatesPersistAcrossARestart) {
   std::filesystem::remove_all(dir);
 }
 
+// The file is rewritten from kept text after each edit; what it holds must be what the stage
+// has, class by class, including examples replaced under the ids they had.
+TEST(RecognizerStage, EveryEditIsOnDiskAsTheStageHasIt) {
+  const std::string dir = fresh_dir("on-disk");
+  test_host host(dir);
+  live_stage s(host);
+  const auto on_disk_as_served = [&](const char* after) {
+    std::ifstream in(dir + "/templates.json");
+    const auto file = nlohmann::json::parse(in);
+    const auto list = s.request("GET", "/api/templates").body["templates"];
+    ASSERT_EQ(file["classes"].size(), list.size()) << after;
+    for (const auto& c : file["classes"])
+      EXPECT_EQ(c, s.request("GET", "/api/templates/{name}", "", c["name"]).body) << after;
+  };
+  ASSERT_EQ(s.request("POST", "/api/templates", class_body("circle", 0).dump()).status, 201);
+  ASSERT_EQ(s.request("POST", "/api/templates", class_body("shake", 1).dump()).status, 201);
+  on_disk_as_served("two classes added");
+  const nlohmann::json one{{"samples", samples_of(synthetic_gesture(0, 1.2, 0.95))}};
+  ASSERT_EQ(s.request("POST", "/api/templates/{name}/examples", one.dump(), "circle").status, 201);
+  on_disk_as_served("an example added");
+  const auto ids = s.request("GET", "/api/templates/{name}", "", "circle").body["examples"];
+  nlohmann::json replaced = nlohmann::json::array();
+  for (double gain : {0.8, 1.2})
+    replaced.push_back(
+        {{"id", ids[replaced.size()]["id"]}, {"samples", samples_of(synthetic_gesture(1, 1.2, gain))}});
+  ASSERT_EQ(s.request("PUT", "/api/templates/{name}", nlohmann::json{{"examples", replaced}}.dump(), "circle")
+                .status,
+            200);
+  on_disk_as_served("examples replaced under their ids");
+  ASSERT_EQ(s.request("DELETE", "/api/templates/{name}", "", "shake").status, 200);
+  ASSERT_EQ(s.request("POST", "/api/templates", class_body("shake", 0).dump()).status, 201);
+  on_disk_as_served("a class deleted and made again");
+  const auto exported = s.request("GET", "/api/templates?export=1").body;
+  ASSERT_EQ(s.request("POST", "/api/templates",
+                      nlohmann::json{{"classes", exported["classes"]}, {"replace", true}}.dump())
+                .status,
+            201);
+  on_disk_as_served("the set imported over itself");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(RecognizerStage, InitialTemplatesSeedAnEmptyDataDirOnlyOnce) {
   const std::string source = fresh_dir("seed-source");
   const std::string seed = source + "/export.json";

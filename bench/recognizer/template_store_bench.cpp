@@ -1,0 +1,77 @@
+// The cost of one template edit on the pipeline thread: the store's file serialised whole (the
+// baseline) against the template file that keeps each example's text, on the demo set and on four
+// copies of it; and the class retraining an edit also does. Disk time (write, fsync) is not in it.
+#include <benchmark/benchmark.h>
+
+#include "template_store.hpp"
+#include "training.hpp"
+
+using namespace marionette::recognizer;
+
+namespace {
+
+constexpr std::size_t demo_dims = 9;
+
+// The demo set (3 classes of 5 examples), `copies` times under distinct names.
+std::vector<gesture_class> demo_set(std::size_t copies) {
+  const auto demo = load_store(MARIONETTE_DEMO_DIR "/templates.json", demo_dims);
+  std::vector<gesture_class> out;
+  for (std::size_t k = 0; k < copies; ++k)
+    for (auto c : demo) {
+      c.name.append("-").append(std::to_string(k));
+      out.push_back(std::move(c));
+    }
+  return out;
+}
+
+// Each iteration is one edit: a new example (a new id) at the end of the first class.
+void add_new_example(std::vector<gesture_class>& classes, std::size_t k) {
+  auto& examples = classes.front().examples;
+  if (k > 0) examples.pop_back();
+  examples.push_back(examples.front());
+  examples.back().id = std::string("new").append(std::to_string(k));
+}
+
+void BM_edit_serialises_the_whole_set(benchmark::State& state) {
+  auto classes = demo_set(static_cast<std::size_t>(state.range(0)));
+  std::size_t k = 0, bytes = 0;
+  for (auto _ : state) {
+    add_new_example(classes, k++);
+    const std::string text = store_to_json(classes, demo_dims).dump();
+    bytes = text.size();
+    benchmark::DoNotOptimize(text.data());
+  }
+  state.counters["file_bytes"] = static_cast<double>(bytes);
+}
+
+void BM_edit_with_kept_example_text(benchmark::State& state) {
+  auto classes = demo_set(static_cast<std::size_t>(state.range(0)));
+  template_file file({}, demo_dims);
+  (void)file.text(classes);  // as the stage does at start
+  std::size_t k = 0, bytes = 0;
+  for (auto _ : state) {
+    add_new_example(classes, k++);
+    const std::string text = file.text(classes);
+    bytes = text.size();
+    benchmark::DoNotOptimize(text.data());
+  }
+  state.counters["file_bytes"] = static_cast<double>(bytes);
+}
+
+// The retraining of the edited class (six examples), which every edit also costs.
+void BM_edit_retrains_the_class(benchmark::State& state) {
+  auto classes = demo_set(1);
+  add_new_example(classes, 0);
+  const training_settings training;
+  const dtw_settings dtw;
+  for (auto _ : state) {
+    train_class(classes.front(), training, dtw);
+    benchmark::DoNotOptimize(classes.front().threshold);
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_edit_serialises_the_whole_set)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_edit_with_kept_example_text)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_edit_retrains_the_class)->Unit(benchmark::kMillisecond);

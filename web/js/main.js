@@ -261,8 +261,10 @@ function animate(now) {
 async function start() {
   connection.open();
   requestAnimationFrame(animate);
-  await refresh_pipeline();
+  // The authoring controls get their handlers at once (init attaches them before its first
+  // request): waiting for the pipeline first left a window in which Save submitted the mapping
+  // form natively and reloaded the page.
   author.init_done = author.init();
-  await author.init_done;
+  await Promise.all([refresh_pipeline(), author.init_done]);
 }
 start();

@@ -4,7 +4,7 @@
 // digits). Runs against the daemon that ./run started (the demo, replayed live).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { chromium } from 'playwright-core';
+import { launch_browser } from './page.mjs';
 
 const base = process.env.MARIONETTE_URL;
 
@@ -13,14 +13,7 @@ const console_errors = [];
 const stream = { url: null, binary: 0, text: 0 };
 
 before(async () => {
-  context = await chromium.launchPersistentContext(`${process.env.MARIONETTE_PROFILE_DIR}-binary`, {
-    executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-    headless: true,
-    viewport: { width: 960, height: 600 },
-    args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-      '--disable-sync', '--no-first-run'],
-  });
-  page = context.pages()[0] || (await context.newPage());
+  ({ context, page } = await launch_browser(`${process.env.MARIONETTE_PROFILE_DIR}-binary`, { width: 960, height: 600 }));
   page.on('console', (m) => { if (m.type() === 'error') console_errors.push(m.text()); });
   page.on('pageerror', (e) => console_errors.push(`uncaught: ${e.message}`));
   page.on('websocket', (ws) => {

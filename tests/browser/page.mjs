@@ -1,14 +1,15 @@
 // Opens the viewer in Debian's headless chromium (playwright-core) for a test file: a fresh
 // profile, no background networking, the cheap scene for software rendering. Console errors and
 // uncaught exceptions of the page are collected for the file's own "no console errors" check.
+// MARIONETTE_CPU_SLOWDOWN=N runs every page's main thread N times slower (Chromium's CPU
+// throttling), to try the tests as a slow, loaded CI machine runs them.
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
 
-export async function open_viewer(base, { query = '?quality=low', profile_dir, viewport = { width: 1280, height: 760 } } = {}) {
-  const own_profile = !profile_dir;
-  const dir = profile_dir || fs.mkdtempSync(path.join(os.tmpdir(), 'marionette-profile-'));
+// The browser with its profile in `dir`; resolves with the context and its first page.
+export async function launch_browser(dir, viewport) {
   const context = await chromium.launchPersistentContext(dir, {
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
     headless: true,
@@ -16,7 +17,20 @@ export async function open_viewer(base, { query = '?quality=low', profile_dir, v
     args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
       '--disable-sync', '--no-first-run'],
   });
+  const slowdown = Number(process.env.MARIONETTE_CPU_SLOWDOWN || 1);
+  const throttle = async (p) => {
+    if (slowdown > 1) await (await context.newCDPSession(p)).send('Emulation.setCPUThrottlingRate', { rate: slowdown });
+  };
+  context.on('page', (p) => { throttle(p).catch(() => {}); });
   const page = context.pages()[0] || (await context.newPage());
+  await throttle(page);
+  return { context, page };
+}
+
+export async function open_viewer(base, { query = '?quality=low', profile_dir, viewport = { width: 1280, height: 760 } } = {}) {
+  const own_profile = !profile_dir;
+  const dir = profile_dir || fs.mkdtempSync(path.join(os.tmpdir(), 'marionette-profile-'));
+  const { context, page } = await launch_browser(dir, viewport);
   const console_errors = [];
   page.on('console', (m) => { if (m.type() === 'error') console_errors.push(m.text()); });
   page.on('pageerror', (e) => console_errors.push(`uncaught: ${e.message}`));

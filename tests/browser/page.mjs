@@ -42,6 +42,18 @@ export async function open_viewer(base, { query = '?quality=low', profile_dir, v
   return { context, page, console_errors, close };
 }
 
+// Calls probe() until done(value) holds or `timeout` ms have passed, and resolves with the last
+// value either way: the caller asserts on it, so what arrives late is waited for, and a timeout
+// fails with the test's own message.
+export async function poll(probe, done, { timeout = 10000, interval = 100 } = {}) {
+  const deadline = Date.now() + timeout;
+  for (;;) {
+    const value = await probe();
+    if (done(value) || Date.now() >= deadline) return value;
+    await new Promise((r) => setTimeout(r, interval));
+  }
+}
+
 // Resolves once the page is connected, has the skeleton and has received a few poses.
 export function wait_streaming(page, timeout = 20000) {
   return page.waitForFunction(() => window.marionette.connected && window.marionette.skeleton && window.marionette.frames > 5,

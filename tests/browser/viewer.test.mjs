@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { start_daemon, stop_daemon } from './daemon.mjs';
-import { open_viewer, scene_pixels } from './page.mjs';
+import { open_viewer, poll, scene_pixels } from './page.mjs';
 
 const base = process.env.MARIONETTE_URL;
 const port = Number(base.split(':').pop());
@@ -111,13 +111,22 @@ test('it connects, frames increase and the scene is drawn', async () => {
 });
 
 test('a gesture from the replayed recording appears in the page', async () => {
-  // the loop recognizes digit1 at about 8 s, digit4 at 14 s and digit0 at 19 s of its 46 s
-  await page.waitForSelector('#gesture-log li.recognized', { timeout: 60000 });
-  const line = await page.locator('#gesture-log li.recognized').first().textContent();
-  assert.match(line, /recognized digit[014]: distance [0-9.]+ ≤ [0-9.]+; speed/);
-  const g = await page.evaluate(() => window.marionette.lastGesture);
-  assert.ok(['start', 'partial', 'end', 'recognized', 'rejected'].includes(g.event));
-  assert.ok((await page.locator('#candidates .cand').count()) >= 1, 'nearest templates shown');
+  // The loop recognizes digit1 at about 8 s, digit4 at 14 s and digit0 at 19 s of its 46 s. The
+  // nearest templates shown are the latest verdict's, and the loop also has rejected segments
+  // with none (the 9 s digit0/13 at 39 s), so the page is read, in one go, at a moment when its
+  // latest verdict is a recognition.
+  const shown = await poll(() => page.evaluate(() => {
+    const verdict = document.querySelector('#gesture-log li.recognized, #gesture-log li.rejected');
+    return { recognized: !!verdict && verdict.classList.contains('recognized'), line: verdict && verdict.textContent,
+      candidates: Array.from(document.querySelectorAll('#candidates .cand > span:first-child'), (c) => c.textContent),
+      event: window.marionette.lastGesture && window.marionette.lastGesture.event };
+  }), (v) => v.recognized, { timeout: 60000, interval: 50 });
+  assert.ok(shown.recognized, `no recognition shown: ${shown.line}`);
+  assert.match(shown.line, /recognized digit[014]: distance [0-9.]+ ≤ [0-9.]+; speed/);
+  const name = shown.line.match(/recognized (digit[014])/)[1];
+  assert.ok(['start', 'partial', 'end', 'recognized', 'rejected'].includes(shown.event));
+  assert.ok(shown.candidates.length >= 1, 'nearest templates shown');
+  assert.ok(shown.candidates.includes(name), `the recognized ${name} is among the nearest templates ${shown.candidates}`);
 });
 
 test('a template recorded and a mapping created through the page show up over REST', async () => {

@@ -87,10 +87,10 @@ test('controls are buttons and labelled inputs, reachable by keyboard', async ()
 
 test('it connects, frames increase and the scene is drawn', async () => {
   assert.equal(await page.locator('#conn-state').textContent(), 'connected');
+  // the stream brings about 50 poses a second; a loaded machine may hand them to the page late
   const f0 = await page.evaluate(() => window.marionette.frames);
-  await page.waitForTimeout(1500);
-  const m = await page.evaluate(() => ({ frames: window.marionette.frames, pose: window.marionette.lastPose,
-    bones: window.marionette.skeleton.bones.length }));
+  const m = await poll(() => page.evaluate(() => ({ frames: window.marionette.frames, pose: window.marionette.lastPose,
+    bones: window.marionette.skeleton.bones.length })), (v) => v.frames > f0 + 20, { timeout: 10000 });
   assert.ok(m.frames > f0 + 20, `frames ${f0} -> ${m.frames}`);
   assert.equal(m.pose.type, 'pose');
   assert.ok(Object.keys(m.pose.q).length >= 15, 'pose carries the bones');

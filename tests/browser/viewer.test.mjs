@@ -228,8 +228,12 @@ test('rendering holds its frame rate with the plots on', async () => {
 
 test('the page recovers after the daemon restarts', async () => {
   await stop_daemon();
-  await page.waitForFunction(() => !window.marionette.connected, null, { timeout: 10000 });
-  assert.match(await page.locator('#conn-state').textContent(), /disconnected/);
+  // Read in one go: while the daemon is down the badge says "disconnected, retrying in N s" and,
+  // for the moment of each retry, "connecting".
+  const down = await poll(() => page.evaluate(() => ({ connected: window.marionette.connected, badge: document.getElementById('conn-state').textContent })),
+    (v) => !v.connected && /disconnected/.test(v.badge), { timeout: 10000 });
+  assert.equal(down.connected, false);
+  assert.match(down.badge, /disconnected/);
   await start_daemon(port);
   await page.waitForFunction(() => window.marionette.connected, null, { timeout: 20000 });
   const f0 = await page.evaluate(() => window.marionette.frames);

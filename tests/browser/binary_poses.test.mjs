@@ -4,7 +4,7 @@
 // digits). Runs against the daemon that ./run started (the demo, replayed live).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { launch_browser } from './page.mjs';
+import { launch_browser, poll } from './page.mjs';
 
 const base = process.env.MARIONETTE_URL;
 
@@ -32,6 +32,8 @@ test('the page asks for binary poses and counts the frames it decodes', async ()
   await page.waitForFunction(() => window.marionette && window.marionette.connected, null, { timeout: 15000 });
   await page.waitForFunction(() => window.marionette.frames > 20, null, { timeout: 20000 });
   assert.equal(new URL(stream.url).searchParams.get('encoding'), 'binary');
+  // the frames seen by playwright reach this process as events of their own, waited for
+  await poll(() => stream.binary, (n) => n > 20, { timeout: 5000 });
   assert.ok(stream.binary > 20, `binary messages: ${stream.binary}`);
   const before_frames = await page.evaluate(() => window.marionette.frames);
   await page.waitForFunction((n) => window.marionette.frames > n + 10, before_frames, { timeout: 20000 });
@@ -44,8 +46,9 @@ test('the page asks for binary poses and counts the frames it decodes', async ()
 });
 
 test('a decoded pose equals the JSON pose of the same frame', async () => {
-  // A JSON stream of the same pipeline, opened in the page next to its binary one; then the
-  // binary lastPose is looked up by seq among the JSON poses.
+  // A JSON stream of the same pipeline, opened in the page next to its binary one. The binary
+  // lastPose is kept as it was every 50 ms and paired with the JSON pose of its seq once that
+  // has come: the two sockets' messages reach the page in either order.
   const result = await page.evaluate(async () => {
     const json_poses = new Map();
     const ws = new WebSocket(`ws://${location.host}/ws?topics=pose`);
@@ -55,12 +58,17 @@ test('a decoded pose equals the JSON pose of the same frame', async () => {
     };
     await new Promise((resolve, reject) => { ws.onopen = resolve; ws.onerror = reject; });
     const deadline = performance.now() + 20000;
+    const waiting = new Map();  // seq -> binary pose with no JSON pose yet
     const pairs = [];
     while (pairs.length < 10 && performance.now() < deadline) {
       await new Promise((r) => setTimeout(r, 50));
       const b = window.marionette.lastPose;
-      if (b && json_poses.has(b.seq) && !pairs.some((p) => p.binary.seq === b.seq))
-        pairs.push({ binary: structuredClone(b), json: json_poses.get(b.seq) });
+      if (b && !waiting.has(b.seq) && !pairs.some((p) => p.binary.seq === b.seq)) waiting.set(b.seq, structuredClone(b));
+      for (const [seq, binary] of waiting) {
+        if (!json_poses.has(seq)) continue;
+        pairs.push({ binary, json: json_poses.get(seq) });
+        waiting.delete(seq);
+      }
     }
     ws.close();
     return pairs;

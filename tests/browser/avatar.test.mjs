@@ -7,7 +7,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { BVHLoader } from 'three/examples/jsm/loaders/BVHLoader.js';
 import { make_test_vrm } from './test_vrm.mjs';
-import { open_viewer, scene_pixels, wait_streaming } from './page.mjs';
+import { open_viewer, poll, scene_pixels, wait_streaming } from './page.mjs';
 
 const base = process.env.MARIONETTE_URL;
 const rest = async (p) => {
@@ -54,7 +54,9 @@ test('a VRM model loaded from a file is driven by the live poses', async () => {
   const bones = skeleton.bones.map((b) => b.name);
   assert.equal(await page.evaluate(() => window.marionette.vrm_bones), bones.length);
   assert.match(await page.locator('#vrm-state').textContent(), new RegExp(`robot.vrm: ${bones.length} of ${bones.length} bones`));
-  assert.ok((await green_share()) > 0.005, 'the model is drawn');
+  // the view shows the model from the next animation frame on, which a loaded machine delays
+  const drawn = await poll(green_share, (g) => g > 0.005, { timeout: 5000 });
+  assert.ok(drawn > 0.005, `the model is drawn (green ${drawn})`);
 
   // Between two animation frames every bone of the model holds the rotation the built-in avatar
   // was given from the same pose; and the demo's motion turns some bone away from rest.
@@ -73,8 +75,8 @@ test('a VRM model loaded from a file is driven by the live poses', async () => {
 
   await page.click('#vrm-reset');
   assert.equal(await page.evaluate(() => window.marionette.avatar), 'built-in');
-  await page.waitForTimeout(300);
-  assert.ok((await green_share()) < 0.001, 'the model is gone');
+  const gone = await poll(green_share, (g) => g < 0.001, { timeout: 5000 });
+  assert.ok(gone < 0.001, `the model is gone (green ${gone})`);
 });
 
 test('a file that is not a VRM is refused with a message and the avatar stays', async () => {

@@ -60,10 +60,16 @@ export function wait_streaming(page, timeout = 20000) {
     null, { timeout });
 }
 
-// The 3D view as the user sees it: a screenshot of the canvas, decoded by the page itself.
+// A PNG screenshot of the 3D view's canvas alone: what lies over it (the last gesture's name, the
+// preview state, error messages) is hidden for the shot, so what differs between two is the scene.
+export function scene_screenshot(page) {
+  return page.locator('#scene').screenshot({ style: '#view .overlay, #errors { visibility: hidden !important; }' });
+}
+
+// The 3D view's pixels (scene_screenshot), decoded by the page itself.
 // Returns {width, height, data} with data the RGBA bytes, row by row.
 export async function scene_pixels(page) {
-  const png = await page.locator('#scene').screenshot();
+  const png = await scene_screenshot(page);
   const { width, height, url } = await page.evaluate(async (b64) => {
     const img = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
     const c = new OffscreenCanvas(img.width, img.height);

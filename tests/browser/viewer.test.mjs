@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { start_daemon, stop_daemon } from './daemon.mjs';
-import { open_viewer, poll, scene_pixels } from './page.mjs';
+import { open_viewer, poll, scene_pixels, scene_screenshot } from './page.mjs';
 
 const base = process.env.MARIONETTE_URL;
 const port = Number(base.split(':').pop());
@@ -101,11 +101,11 @@ test('it connects, frames increase and the scene is drawn', async () => {
   assert.ok(a.colours > 20, `only ${a.colours} colours`);
   // the avatar moves: a later screenshot differs (tried for up to 5 s, since the replayed
   // recording has still stretches)
-  const first = await page.locator('#scene').screenshot();
+  const first = await scene_screenshot(page);
   let moved = false;
   for (const until = Date.now() + 5000; !moved && Date.now() < until;) {
     await page.waitForTimeout(300);
-    moved = !first.equals(await page.locator('#scene').screenshot());
+    moved = !first.equals(await scene_screenshot(page));
   }
   assert.ok(moved, 'the avatar moves between two screenshots');
 });

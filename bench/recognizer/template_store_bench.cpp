@@ -1,6 +1,7 @@
 // The cost of one template edit on the pipeline thread: the store's file serialised whole (the
 // baseline) against the template file that keeps each example's text, on the demo set and on four
-// copies of it; and the class retraining an edit also does. Disk time (write, fsync) is not in it.
+// copies of it; and the retraining of the edited class from scratch (the baseline) against reusing
+// the distances it had. Disk time (write, fsync) is not in it.
 #include <benchmark/benchmark.h>
 
 #include "template_store.hpp"
@@ -58,20 +59,34 @@ void BM_edit_with_kept_example_text(benchmark::State& state) {
   state.counters["file_bytes"] = static_cast<double>(bytes);
 }
 
-// The retraining of the edited class (six examples), which every edit also costs.
-void BM_edit_retrains_the_class(benchmark::State& state) {
+// The retraining of the edited class, which every edit also costs: from scratch (the baseline)
+// and reusing the distances between the examples it had (state.range(0) of them before the edit).
+void retrain_after_edit(benchmark::State& state, bool reuse) {
   auto classes = demo_set(1);
-  add_new_example(classes, 0);
+  auto& c = classes.front();
+  while (c.examples.size() < static_cast<std::size_t>(state.range(0))) {
+    c.examples.push_back(c.examples[c.examples.size() % 5]);
+    c.examples.back().id = std::string("copy").append(std::to_string(c.examples.size()));
+  }
   const training_settings training;
   const dtw_settings dtw;
+  train_class(c, training, dtw);
+  std::size_t k = 0;
   for (auto _ : state) {
-    train_class(classes.front(), training, dtw);
-    benchmark::DoNotOptimize(classes.front().threshold);
+    add_new_example(classes, k++);
+    if (!reuse) c.distances = {};
+    train_class(c, training, dtw);
+    benchmark::DoNotOptimize(c.threshold);
   }
+}
+void BM_edit_retrains_the_class_from_scratch(benchmark::State& state) { retrain_after_edit(state, false); }
+void BM_edit_retrains_the_class_reusing_distances(benchmark::State& state) {
+  retrain_after_edit(state, true);
 }
 
 }  // namespace
 
 BENCHMARK(BM_edit_serialises_the_whole_set)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_edit_with_kept_example_text)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_edit_retrains_the_class)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_edit_retrains_the_class_from_scratch)->Arg(5)->Arg(20)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_edit_retrains_the_class_reusing_distances)->Arg(5)->Arg(20)->Unit(benchmark::kMillisecond);

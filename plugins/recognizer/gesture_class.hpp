@@ -23,6 +23,13 @@ struct gesture_class {
   bool threshold_fixed = false;        // set by hand: training keeps it
   // The distances the threshold was computed from (each example to its nearest other template).
   std::vector<double> training_distances;
+  // DTW distances between its examples, from the last training (not saved): retraining reuses
+  // those between the leading examples whose ids are unchanged, so an added example costs one DTW
+  // per other example. Cleared when examples are replaced under the ids they had.
+  struct distance_matrix {
+    std::vector<std::string> ids;             // the examples the rows are for, in order
+    std::vector<std::vector<double>> values;  // ids.size() x ids.size()
+  } distances;
 };
 
 }  // namespace marionette::recognizer

@@ -271,6 +271,7 @@ void recognizer_stage::add_routes() {
       if (!body.at("examples").is_array() || body.at("examples").empty())
         throw sdk::http_error(422, "invalid template", "examples: must be a non-empty array");
       updated.examples.clear();
+      updated.distances = {};  // the new examples may reuse the old ids
       const auto& ex = body.at("examples");
       for (std::size_t i = 0; i < ex.size(); ++i) {
         gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);

@@ -26,11 +26,16 @@ double total_cost(const std::vector<std::vector<double>>& dist, const std::vecto
 }  // namespace
 
 std::vector<std::vector<double>> pairwise_distances(const std::vector<gesture_example>& examples,
-                                                    const dtw_settings& dtw) {
+                                                    const dtw_settings& dtw,
+                                                    std::vector<std::vector<double>> known) {
   const std::size_t n = examples.size();
-  std::vector<std::vector<double>> d(n, std::vector<double>(n, 0.0));
+  if (known.size() > n) known.clear();
+  const std::size_t reused = known.size();
+  std::vector<std::vector<double>> d = std::move(known);
+  d.resize(n);
+  for (auto& row : d) row.resize(n, 0.0);
   for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 1; j < n; ++j)
+    for (std::size_t j = std::max(i + 1, reused); j < n; ++j)
       d[i][j] = d[j][i] =
           dtw_distance(examples[i].sample.features, examples[j].sample.features, dtw).distance;
   return d;
@@ -113,7 +118,16 @@ double threshold_from_distances(const std::vector<double>& d, const training_set
 }
 
 void train_class(gesture_class& c, const training_settings& settings, const dtw_settings& dtw) {
-  const auto dist = pairwise_distances(c.examples, dtw);
+  auto& known = c.distances;
+  std::size_t same = 0;
+  while (same < known.ids.size() && same < c.examples.size() && known.ids[same] == c.examples[same].id)
+    ++same;
+  known.values.resize(same);
+  for (auto& row : known.values) row.resize(same);
+  known.values = pairwise_distances(c.examples, dtw, std::move(known.values));
+  known.ids.clear();
+  for (const auto& e : c.examples) known.ids.push_back(e.id);
+  const auto& dist = known.values;
   c.templates = select_templates(dist, settings.templates);
   c.training_distances = nearest_template_distances(dist, c.templates);
   if (!c.threshold_fixed) {

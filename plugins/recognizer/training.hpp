@@ -29,8 +29,10 @@ struct training_settings {
 };
 
 // Normalised DTW distances between every pair of examples (infinity where the guard refuses).
+// `known`: the distances between the first known.size() of them, already computed.
 std::vector<std::vector<double>> pairwise_distances(const std::vector<gesture_example>& examples,
-                                                    const dtw_settings& dtw);
+                                                    const dtw_settings& dtw,
+                                                    std::vector<std::vector<double>> known = {});
 
 // Step 1: template indices: the medoid, k medoids, or all.
 std::vector<std::size_t> select_templates(const std::vector<std::vector<double>>& distances, std::size_t k);
@@ -42,7 +44,7 @@ std::vector<double> nearest_template_distances(const std::vector<std::vector<dou
 // Step 3: the threshold from D by the rule.
 double threshold_from_distances(const std::vector<double>& d, const training_settings& settings);
 
-// All steps, on one class (keeps a fixed threshold).
+// All steps, on one class (keeps a fixed threshold). Reuses c.distances (see there).
 void train_class(gesture_class& c, const training_settings& settings, const dtw_settings& dtw);
 
 }  // namespace marionette::recognizer

@@ -167,8 +167,9 @@ TEST(RecognizerStage, TemplatesPersistAcrossARestart) {
   std::filesystem::remove_all(dir);
 }
 
-// The file is rewritten from kept text after each edit; what it holds must be what the stage
-// has, class by class, including examples replaced under the ids they had.
+// The file is rewritten from kept text after each edit, and a class retrained from the distances
+// it had; what the file holds must be what the stage has, class by class, including examples
+// replaced under the ids they had.
 TEST(RecognizerStage, EveryEditIsOnDiskAsTheStageHasIt) {
   const std::string dir = fresh_dir("on-disk");
   test_host host(dir);
@@ -180,6 +181,11 @@ TEST(RecognizerStage, EveryEditIsOnDiskAsTheStageHasIt) {
     ASSERT_EQ(file["classes"].size(), list.size()) << after;
     for (const auto& c : file["classes"])
       EXPECT_EQ(c, s.request("GET", "/api/templates/{name}", "", c["name"]).body) << after;
+    // A stage started on the file trains every class from scratch: the edits' training, done in
+    // steps from the distances it had, must agree with it.
+    test_host fresh_host(dir);
+    live_stage fresh(fresh_host);
+    EXPECT_EQ(fresh.request("GET", "/api/templates").body["templates"], list) << after;
   };
   ASSERT_EQ(s.request("POST", "/api/templates", class_body("circle", 0).dump()).status, 201);
   ASSERT_EQ(s.request("POST", "/api/templates", class_body("shake", 1).dump()).status, 201);
@@ -189,9 +195,9 @@ TEST(RecognizerStage, EveryEditIsOnDiskAsTheStageHasIt) {
   on_disk_as_served("an example added");
   const auto ids = s.request("GET", "/api/templates/{name}", "", "circle").body["examples"];
   nlohmann::json replaced = nlohmann::json::array();
-  for (double gain : {0.8, 1.2})
+  for (int shape : {1, 2})  // two shapes: unlike the examples they replace, far apart
     replaced.push_back(
-        {{"id", ids[replaced.size()]["id"]}, {"samples", samples_of(synthetic_gesture(1, 1.2, gain))}});
+        {{"id", ids[replaced.size()]["id"]}, {"samples", samples_of(synthetic_gesture(shape, 1.2))}});
   ASSERT_EQ(s.request("PUT", "/api/templates/{name}", nlohmann::json{{"examples", replaced}}.dump(), "circle")
                 .status,
             200);

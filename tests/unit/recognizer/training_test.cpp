@@ -44,6 +44,35 @@ TEST(RecognizerTraining, TemplateIsTheExampleClosestToTheOthers) {
   EXPECT_EQ(c.training_distances.size(), 3u);
 }
 
+// Retraining after an added example reuses the distances it had and computes the new ones:
+// the result is the class trained from scratch.
+TEST(RecognizerTraining, AClassThatGainedAnExampleTrainsAsAFreshOne) {
+  gesture_class grown;
+  grown.name = "ramp";
+  training_settings s;
+  s.templates = 2;
+  for (double g : {1.0, 1.3, 0.8})
+    grown.examples.push_back(ramp(std::to_string(g), g, 15 + static_cast<std::size_t>(10 * g)));
+  train_class(grown, s, {});
+  for (double g : {1.1, 2.0, 0.9}) {
+    grown.examples.push_back(ramp(std::to_string(g), g, 15 + static_cast<std::size_t>(10 * g)));
+    train_class(grown, s, {});
+    gesture_class fresh = grown;
+    fresh.distances = {};
+    train_class(fresh, s, {});
+    EXPECT_EQ(grown.distances.values, fresh.distances.values) << grown.examples.size() << " examples";
+    EXPECT_EQ(grown.templates, fresh.templates);
+    EXPECT_EQ(grown.training_distances, fresh.training_distances);
+    EXPECT_EQ(grown.threshold, fresh.threshold);
+  }
+  EXPECT_EQ(pairwise_distances(grown.examples, {}), grown.distances.values);
+  // An example removed or put in another's place (a new id there) is measured again.
+  grown.examples.erase(grown.examples.begin() + 1);
+  grown.examples.push_back(ramp("new", 1.7, 21));
+  train_class(grown, s, {});
+  EXPECT_EQ(pairwise_distances(grown.examples, {}), grown.distances.values);
+}
+
 TEST(RecognizerTraining, ThresholdRules) {
   const std::vector<double> d{1.0, 2.0, 3.0};
   training_settings s;
@@ -107,7 +136,7 @@ TEST(RecognizerTraining, NullClassAndAddingAClassLeavesOthersUntouched) {
 TEST(RecognizerTraining, PruningGivesTheSameAnswerAsExhaustiveSearch) {
   std::vector<gesture_class> classes(3);
   for (int c = 0; c < 3; ++c) {
-    classes[c].name = "c" + std::to_string(c);
+    classes[c].name = std::string("c").append(std::to_string(c));  // not "c" + ...: gcc 12 -Wrestrict
     for (int e = 0; e < 4; ++e)
       classes[c].examples.push_back(ramp(std::to_string(e), 1.0 + c * 2.0 + e * 0.1, 15 + e * 3));
     training_settings s;

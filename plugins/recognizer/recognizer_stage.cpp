@@ -84,7 +84,7 @@ recognizer_stage::recognizer_stage(sdk::host_ref host, const nlohmann::json& par
   for (const auto& c : classes_) next_example_ += c.examples.size();
   if (seed)
     save();
-  else
+  else if (!store_path.empty())
     file_.text(classes_);  // the examples' text is made now, at start, not at the first edit
   live_ = std::make_unique<live_recognizer>(settings_, &classes_);
   state_ext_.describe = &recognizer_stage::describe_state;
@@ -271,7 +271,9 @@ void recognizer_stage::add_routes() {
       if (!body.at("examples").is_array() || body.at("examples").empty())
         throw sdk::http_error(422, "invalid template", "examples: must be a non-empty array");
       updated.examples.clear();
-      updated.distances = {};  // the new examples may reuse the old ids
+      // The new examples may reuse the old ids: what was kept for those ids is dropped.
+      updated.distances = {};
+      file_.forget(c.name);
       const auto& ex = body.at("examples");
       for (std::size_t i = 0; i < ex.size(); ++i) {
         gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);
@@ -291,7 +293,6 @@ void recognizer_stage::add_routes() {
       }
     }
     train_class(updated, settings_.training, settings_.dtw);
-    if (body.contains("examples")) file_.forget(c.name);  // the new examples may reuse the ids
     c = std::move(updated);
     changed();
     return sdk::http_response::json(class_to_json(c, false));
@@ -300,6 +301,7 @@ void recognizer_stage::add_routes() {
     const std::string name(r.param("name"));
     find_class(name);
     std::erase_if(classes_, [&](const gesture_class& c) { return c.name == name; });
+    file_.forget(name);  // also without a file to save, where nothing else would drop its text
     changed();
     return sdk::http_response::json({{"deleted", name}});
   });

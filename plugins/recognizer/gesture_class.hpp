@@ -12,6 +12,8 @@ namespace marionette::recognizer {
 struct gesture_example {
   std::string id;  // unique within the class, e.g. "e3" or the source recording's name
   gesture_sample sample;
+  // Added by template adaptation from a recognition (training.recent_examples), not by the user.
+  bool adapted = false;
 };
 
 struct gesture_class {
@@ -24,8 +26,8 @@ struct gesture_class {
   // The distances the threshold was computed from (each example to its nearest other template).
   std::vector<double> training_distances;
   // DTW distances between its examples, from the last training (not saved): retraining reuses
-  // those between the leading examples whose ids are unchanged, so an added example costs one DTW
-  // per other example. Cleared when examples are replaced under the ids they had.
+  // those between examples it has ids for, so an added example costs one DTW per other example
+  // and a removed one none. Cleared when examples are replaced under the ids they had.
   struct distance_matrix {
     std::vector<std::string> ids;             // the examples the rows are for, in order
     std::vector<std::vector<double>> values;  // ids.size() x ids.size()

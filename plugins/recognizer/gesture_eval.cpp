@@ -152,7 +152,7 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
       if (std::find(names.begin(), names.end(), r.gesture) == names.end()) names.push_back(r.gesture);
     const std::size_t nc = names.size();
     std::vector<std::vector<long>> confusion(nc, std::vector<long>(nc + 1, 0));
-    long tested = 0, correct = 0, rejected = 0, unknown_tested = 0, unknown_rejected = 0;
+    long tested = 0, correct = 0, rejected = 0, unknown_tested = 0, unknown_rejected = 0, adopted = 0;
     std::size_t comparisons = 0;
     double seconds = 0.0;
 
@@ -172,7 +172,16 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
         trained.push_back(classes[c]);
         class_of_trained.push_back(c);
       }
-      for (std::size_t i : f.test) {
+      // Tested in the order a session makes them (by session, then repetition, the gestures taking
+      // turns), which matters once template adaptation learns from each recognition.
+      std::vector<std::size_t> order = f.test;
+      std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        const auto& ra = file.recordings[a];
+        const auto& rb = file.recordings[b];
+        if (ra.key("session") != rb.key("session")) return ra.key("session") < rb.key("session");
+        return ra.repetition < rb.repetition;
+      });
+      for (std::size_t i : order) {
         const auto actual = static_cast<std::size_t>(
             std::find(names.begin(), names.end(), file.recordings[i].gesture) - names.begin());
         const auto t0 = std::chrono::steady_clock::now();
@@ -194,6 +203,18 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
           const classification u = classify(trained, prep.samples[i].features, open, skip);
           ++unknown_tested;
           if (!u.accepted) ++unknown_rejected;
+        }
+        if (settings.training.recent_examples > 0) {
+          // As the live stage does: what the null class accepts joins the class it was taken for.
+          classifier_settings live = settings.classifier;
+          live.null_class = true;
+          const classification a =
+              settings.classifier.null_class ? r : classify(trained, prep.samples[i].features, live);
+          if (a.accepted && !a.candidates.empty()) {
+            adopt_recognition(trained[a.candidates.front().class_index],
+                              {fmt::format("a{}", i), prep.samples[i]}, settings.training, settings.dtw);
+            ++adopted;
+          }
         }
       }
     }
@@ -217,6 +238,7 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
                        {"comparisons_per_second", cps},
                        {"features", prep.feature_names},
                        {"segmented", prep.segmented}};
+      if (settings.training.recent_examples > 0) j["adopted"] = adopted;
       if (o.open_set)
         j["unknown_rejected"] =
             unknown_tested ? static_cast<double>(unknown_rejected) / static_cast<double>(unknown_tested)
@@ -247,6 +269,7 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
                                                 static_cast<double>(unknown_tested)
                                           : 0.0,
                            unknown_rejected, unknown_tested);
+      if (settings.training.recent_examples > 0) out << fmt::format(", {} recognitions adopted", adopted);
       out << fmt::format(", {:.0f} comparisons/s\n", cps);
     }
     return 0;

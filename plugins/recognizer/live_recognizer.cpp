@@ -163,9 +163,9 @@ void live_recognizer::on_segment(const segment_event& e, double t, std::vector<g
   out.push_back(end);
 
   gesture_report r = end;
-  r.sample.reset();
   const classification c = classify(*classes_, sample->features, settings_.classifier);
   r.kind = c.accepted ? MAR_GESTURE_RECOGNIZED : MAR_GESTURE_REJECTED;
+  if (!c.accepted) r.sample.reset();
   if (!c.candidates.empty()) {
     const candidate& best = c.candidates.front();
     r.name = (*classes_)[best.class_index].name;

@@ -31,7 +31,8 @@ struct gesture_report {
   variation var;
   unsigned sub_segments = 0;
   std::vector<report_candidate> candidates;
-  // end: the finished gesture (what a recording keeps as an example).
+  // end and recognized: the finished gesture (what a recording keeps as an example, and template
+  // adaptation as a recent one).
   std::shared_ptr<const gesture_sample> sample;
 };
 

@@ -52,7 +52,8 @@ inline constexpr char recognizer_params_schema[] = R"json({
         "templates": {"type": ["integer", "string"], "default": 1, "description": "templates per class: a count or \"all\""},
         "threshold_rule": {"type": "string", "enum": ["scaled", "mean", "margin", "paper"], "default": "mean"},
         "margin_k": {"type": "number", "minimum": 0, "default": 3},
-        "scale": {"type": "number", "exclusiveMinimum": 0, "default": 1.3}
+        "scale": {"type": "number", "exclusiveMinimum": 0, "default": 1.3},
+        "recent_examples": {"type": "integer", "minimum": 0, "maximum": 100, "default": 0, "description": "template adaptation: a class keeps this many of its latest recognitions as extra examples (0: off)"}
       }
     },
     "recognition": {

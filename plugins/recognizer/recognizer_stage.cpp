@@ -382,6 +382,7 @@ mar_status recognizer_stage::process(const mar_message& m) {
   if (m.type != MAR_MSG_MOTION || m.as.motion == nullptr) return MAR_DROPPED;
   const motion_frame f = frame_from_motion(*m.as.motion);
   if (recording_ && recording_->manual) recording_->frames.push_back(f);
+  bool recorded = false;  // the gesture just ended became a recording's example
   for (const gesture_report& r : live_->push(f)) {
     if (r.kind == MAR_GESTURE_END && recording_ && !recording_->manual && r.sample) {
       gesture_example e;
@@ -389,11 +390,29 @@ mar_status recognizer_stage::process(const mar_message& m) {
       const std::string name = recording_->template_name;
       recording_.reset();
       add_example(name, std::move(e));
+      recorded = true;
       host().info(fmt::format("recorded an example of \"{}\"", name));
     }
     emit(r);
+    if (r.kind == MAR_GESTURE_RECOGNIZED && r.sample && !recorded && settings_.training.recent_examples > 0)
+      adopt(r);
   }
   return MAR_OK;
+}
+
+void recognizer_stage::adopt(const gesture_report& r) {
+  gesture_class& c = find_class(r.name);
+  gesture_example e;
+  const auto taken = [&](const std::string& id) {
+    return std::any_of(c.examples.begin(), c.examples.end(),
+                       [&](const gesture_example& x) { return x.id == id; });
+  };
+  do e.id = fmt::format("a{}", next_example_++);
+  while (taken(e.id));
+  e.sample = *r.sample;
+  adopt_recognition(c, std::move(e), settings_.training, settings_.dtw);
+  host().debug(fmt::format("kept a recognition of \"{}\" as a recent example", r.name));
+  changed();
 }
 
 void recognizer_stage::stop() {

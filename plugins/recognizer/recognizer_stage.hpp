@@ -36,6 +36,8 @@ class recognizer_stage final : public sdk::stage {
 
  private:
   void emit(const gesture_report& r);
+  // Template adaptation: the recognized gesture joins its class as a recent example.
+  void adopt(const gesture_report& r);
   void save();
   void changed();
   gesture_example example_from_body(const nlohmann::json& body, const std::string& path,

@@ -120,7 +120,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   s.dtw.max_length_ratio = number(d, "max_length_ratio", s.dtw.max_length_ratio, "dtw.", 1.0);
 
   const auto& t = object_at(params, "training", "");
-  check_keys(t, "training.", {"templates", "threshold_rule", "margin_k", "scale"});
+  check_keys(t, "training.", {"templates", "threshold_rule", "margin_k", "scale", "recent_examples"});
   if (t.contains("templates")) {
     const auto& v = t.at("templates");
     if (v.is_string() && v.get<std::string>() == "all")
@@ -134,6 +134,12 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
                                    {"scaled", "mean", "margin", "paper"});
   s.training.margin_k = number(t, "margin_k", s.training.margin_k, "training.", 0.0);
   s.training.scale = number(t, "scale", s.training.scale, "training.", 1e-9);
+  if (t.contains("recent_examples")) {
+    const auto& v = t.at("recent_examples");
+    if (!v.is_number_integer() || v.get<long>() < 0 || v.get<long>() > 100)
+      bad_setting("training.recent_examples", "must be an integer from 0 to 100");
+    s.training.recent_examples = v.get<std::size_t>();
+  }
 
   const auto& r = object_at(params, "recognition", "");
   check_keys(r, "recognition.", {"candidates", "null_class", "max_ratio"});
@@ -181,7 +187,8 @@ nlohmann::json settings_to_json(const recognizer_settings& s) {
              s.training.templates == 0 ? nlohmann::json("all") : nlohmann::json(s.training.templates)},
             {"threshold_rule", s.training.threshold_rule},
             {"margin_k", s.training.margin_k},
-            {"scale", s.training.scale}}},
+            {"scale", s.training.scale},
+            {"recent_examples", s.training.recent_examples}}},
           {"recognition",
            {{"candidates", s.classifier.candidates},
             {"null_class", s.classifier.null_class},

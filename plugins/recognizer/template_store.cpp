@@ -55,17 +55,19 @@ nlohmann::json example_to_json(const gesture_example& e) {
   }
   nlohmann::json orientation = nullptr;
   if (known(s.orientation)) orientation = {s.orientation[0], s.orientation[1], s.orientation[2]};
-  return {{"id", e.id},
-          {"duration", s.duration},
-          {"amplitude", number_or_null(s.amplitude)},
-          {"orientation", orientation},
-          {"sub_segments", s.sub_segments},
-          {"lead", s.lead},
-          {"trail", s.trail},
-          {"t", s.features.t},
-          {"features", rows},
-          {"offset", s.offset},
-          {"scale", s.scale}};
+  nlohmann::json out = {{"id", e.id},
+                        {"duration", s.duration},
+                        {"amplitude", number_or_null(s.amplitude)},
+                        {"orientation", orientation},
+                        {"sub_segments", s.sub_segments},
+                        {"lead", s.lead},
+                        {"trail", s.trail},
+                        {"t", s.features.t},
+                        {"features", rows},
+                        {"offset", s.offset},
+                        {"scale", s.scale}};
+  if (e.adapted) out["adapted"] = true;  // only then: stores without adaptation keep their text
+  return out;
 }
 
 gesture_example example_from_json(const nlohmann::json& j, const std::string& path, std::size_t dims) {
@@ -119,6 +121,10 @@ gesture_example example_from_json(const nlohmann::json& j, const std::string& pa
   s.scale = vector_field(j, "scale", path, dims);
   if (s.offset.empty()) s.offset.assign(dims, 0.0);
   if (s.scale.empty()) s.scale.assign(dims, 1.0);
+  if (j.contains("adapted")) {
+    if (!j.at("adapted").is_boolean()) bad_field(path + ".adapted", "must be true or false");
+    e.adapted = j.at("adapted").get<bool>();
+  }
   return e;
 }
 
@@ -130,6 +136,8 @@ nlohmann::json class_to_json(const gesture_class& c, bool full) {
                    {"threshold_rule", c.threshold_fixed ? "fixed" : c.threshold_rule},
                    {"templates", templates},
                    {"example_count", c.examples.size()},
+                   {"adapted_count", std::count_if(c.examples.begin(), c.examples.end(),
+                                                   [](const gesture_example& e) { return e.adapted; })},
                    {"training_distances", c.training_distances}};
   if (full) {
     nlohmann::json examples = nlohmann::json::array();

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <string_view>
+#include <unordered_map>
 
 namespace marionette::recognizer {
 
@@ -27,17 +29,21 @@ double total_cost(const std::vector<std::vector<double>>& dist, const std::vecto
 
 std::vector<std::vector<double>> pairwise_distances(const std::vector<gesture_example>& examples,
                                                     const dtw_settings& dtw,
-                                                    std::vector<std::vector<double>> known) {
+                                                    const gesture_class::distance_matrix& known) {
   const std::size_t n = examples.size();
-  if (known.size() > n) known.clear();
-  const std::size_t reused = known.size();
-  std::vector<std::vector<double>> d = std::move(known);
-  d.resize(n);
-  for (auto& row : d) row.resize(n, 0.0);
+  // Where each example's row is in `known`, if it has one.
+  std::unordered_map<std::string_view, std::size_t> known_row;
+  for (std::size_t k = 0; k < known.ids.size() && k < known.values.size(); ++k) known_row[known.ids[k]] = k;
+  std::vector<std::size_t> row(n, known.ids.size());
   for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = std::max(i + 1, reused); j < n; ++j)
+    if (auto it = known_row.find(examples[i].id); it != known_row.end()) row[i] = it->second;
+  std::vector<std::vector<double>> d(n, std::vector<double>(n, 0.0));
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
       d[i][j] = d[j][i] =
-          dtw_distance(examples[i].sample.features, examples[j].sample.features, dtw).distance;
+          row[i] < known.ids.size() && row[j] < known.ids.size()
+              ? known.values[row[i]][row[j]]
+              : dtw_distance(examples[i].sample.features, examples[j].sample.features, dtw).distance;
   return d;
 }
 
@@ -119,12 +125,7 @@ double threshold_from_distances(const std::vector<double>& d, const training_set
 
 void train_class(gesture_class& c, const training_settings& settings, const dtw_settings& dtw) {
   auto& known = c.distances;
-  std::size_t same = 0;
-  while (same < known.ids.size() && same < c.examples.size() && known.ids[same] == c.examples[same].id)
-    ++same;
-  known.values.resize(same);
-  for (auto& row : known.values) row.resize(same);
-  known.values = pairwise_distances(c.examples, dtw, std::move(known.values));
+  known.values = pairwise_distances(c.examples, dtw, known);
   known.ids.clear();
   for (const auto& e : c.examples) known.ids.push_back(e.id);
   const auto& dist = known.values;
@@ -134,6 +135,24 @@ void train_class(gesture_class& c, const training_settings& settings, const dtw_
     c.threshold = threshold_from_distances(c.training_distances, settings);
     c.threshold_rule = settings.threshold_rule;
   }
+}
+
+void adopt_recognition(gesture_class& c, gesture_example recognized, const training_settings& settings,
+                       const dtw_settings& dtw) {
+  if (settings.recent_examples == 0) return;
+  recognized.adapted = true;
+  c.examples.push_back(std::move(recognized));
+  auto adapted = static_cast<std::size_t>(std::count_if(c.examples.begin(), c.examples.end(),
+                                                        [](const gesture_example& e) { return e.adapted; }));
+  for (auto it = c.examples.begin(); adapted > settings.recent_examples && it != c.examples.end();) {
+    if (it->adapted) {
+      it = c.examples.erase(it);
+      --adapted;
+    } else {
+      ++it;
+    }
+  }
+  train_class(c, settings, dtw);
 }
 
 }  // namespace marionette::recognizer

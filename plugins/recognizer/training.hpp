@@ -24,15 +24,20 @@ struct training_settings {
   std::string threshold_rule = "mean";
   double margin_k = 3.0;
   double scale = 1.3;
+  // Template adaptation: how many of a class's latest recognitions it keeps as extra examples,
+  // so its templates and threshold follow the user's drift over a session (0, the default: off;
+  // docs/recognizer.md measures it).
+  std::size_t recent_examples = 0;
   // Threshold of a class with one example (no distances to learn from); infinity accepts all.
   double single_example_threshold = dtw_infinity;
 };
 
 // Normalised DTW distances between every pair of examples (infinity where the guard refuses).
-// `known`: the distances between the first known.size() of them, already computed.
+// `known`: distances already computed, by example id; a pair whose two ids it holds is not
+// compared again.
 std::vector<std::vector<double>> pairwise_distances(const std::vector<gesture_example>& examples,
                                                     const dtw_settings& dtw,
-                                                    std::vector<std::vector<double>> known = {});
+                                                    const gesture_class::distance_matrix& known = {});
 
 // Step 1: template indices: the medoid, k medoids, or all.
 std::vector<std::size_t> select_templates(const std::vector<std::vector<double>>& distances, std::size_t k);
@@ -46,5 +51,12 @@ double threshold_from_distances(const std::vector<double>& d, const training_set
 
 // All steps, on one class (keeps a fixed threshold). Reuses c.distances (see there).
 void train_class(gesture_class& c, const training_settings& settings, const dtw_settings& dtw);
+
+// Template adaptation: keeps `recognized`, a gesture just recognized as class c, as an example of
+// c marked adapted, drops c's oldest adapted examples beyond settings.recent_examples, and
+// retrains c alone. The user's own examples are never dropped, so a wrong adoption is forgotten
+// after recent_examples more. Does nothing when recent_examples is 0.
+void adopt_recognition(gesture_class& c, gesture_example recognized, const training_settings& settings,
+                       const dtw_settings& dtw);
 
 }  // namespace marionette::recognizer

@@ -91,6 +91,31 @@ TEST(RecognizerAccuracy, AndroidDigitsWithThePapersEulerAnglesAndNoPadding) {
   EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.904, 0.01);
 }
 
+TEST(RecognizerAccuracy, AndroidDigitsWithTemplateAdaptation) {
+  // Every example a template, and each class keeping its five latest recognitions as well: the
+  // later repetitions drift from the first five, and the classes follow them (docs/recognizer.md).
+  gesture_eval_options o;
+  o.csv = data + "android-digits/android_digits.csv";
+  o.protocol = "within";
+  o.group = {"user"};
+  o.train = 5;
+  o.fusion = true;
+  o.templates = "all";
+  o.closed_set = true;
+  const auto fixed = eval(o);
+  EXPECT_NEAR(fixed["accuracy"].get<double>(), 0.948, 0.01);
+  EXPECT_FALSE(fixed.contains("adopted"));
+  o.params_json = R"({"training": {"recent_examples": 5}})";
+  const auto adapted = eval(o);
+  EXPECT_NEAR(adapted["accuracy"].get<double>(), 0.972, 0.01);
+  EXPECT_EQ(adapted["adopted"], 224);
+  o.closed_set = false;
+  o.open_set = true;
+  const auto open = eval(o);
+  EXPECT_NEAR(open["accuracy"].get<double>(), 0.896, 0.01);
+  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.904, 0.01);
+}
+
 TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {
   gesture_eval_options o;
   o.csv = data + "racketsports/racketsports.csv";

@@ -336,5 +336,48 @@ TEST(RecognizerStage, BadParamsNameTheField) {
             nullptr);
   EXPECT_EQ(error.code, MAR_BAD_PARAMS);
   EXPECT_STREQ(error.message, "segmentation.min_duration: must be below max_duration");
+  error = {};
+  EXPECT_EQ(factory->create(factory, 0, &host.table, R"({"training": {"recent_examples": -1}})", &error),
+            nullptr);
+  EXPECT_STREQ(error.message, "training.recent_examples: must be an integer from 0 to 100");
   std::filesystem::remove_all(host.dir);
+}
+
+// With template adaptation on, each recognition joins its class as a recent example, the oldest
+// goes beyond the count kept, the user's examples stay, and all of it is in the store.
+TEST(RecognizerStage, AdaptationKeepsTheLatestRecognitionsInTheStore) {
+  const std::string dir = fresh_dir("adapt");
+  const std::string params = R"({"training": {"recent_examples": 2}})";
+  {
+    test_host host(dir);
+    live_stage s(host, params);
+    ASSERT_EQ(s.request("POST", "/api/templates", class_body("circle", 0).dump()).status, 201);
+    ASSERT_EQ(s.request("POST", "/api/templates", class_body("shake", 1).dump()).status, 201);
+    double t0 = 0.0;
+    for (double gain : {1.05, 0.92, 1.1}) {  // spread as the user's own are
+      const auto gesture = synthetic_gesture(1, 1.2, gain, t0);
+      s.play(gesture);
+      t0 = gesture.back().t + 0.01;
+      ASSERT_FALSE(host.events.empty());
+      EXPECT_EQ(host.events.back().kind, MAR_GESTURE_RECOGNIZED) << gain;
+      EXPECT_EQ(host.events.back().name, "shake");
+    }
+    const auto shake = s.request("GET", "/api/templates/{name}", "", "shake").body;
+    EXPECT_EQ(shake["example_count"], 5);
+    EXPECT_EQ(shake["adapted_count"], 2);
+    const auto circle = s.request("GET", "/api/templates/{name}", "", "circle").body;
+    EXPECT_EQ(circle["example_count"], 3) << "only the recognized class learns";
+  }
+  test_host host(dir);
+  live_stage s(host, params);
+  const auto shake = s.request("GET", "/api/templates/{name}", "", "shake").body;
+  ASSERT_EQ(shake["examples"].size(), 5u);
+  int adapted = 0;
+  for (const auto& e : shake["examples"]) adapted += e.value("adapted", false) ? 1 : 0;
+  EXPECT_EQ(adapted, 2);
+  // Off by default: the same gesture played into a stage without it changes nothing.
+  live_stage plain(host);
+  plain.play(synthetic_gesture(1, 1.2, 1.02));
+  EXPECT_EQ(plain.request("GET", "/api/templates/{name}", "", "shake").body["example_count"], 5);
+  std::filesystem::remove_all(dir);
 }

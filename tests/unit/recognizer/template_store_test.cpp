@@ -106,3 +106,24 @@ TEST(TemplateFile, SaveReplacesTheFileWithTheText) {
   none.save(classes);  // no path: nothing written, nothing thrown
   std::filesystem::remove_all(dir);
 }
+
+// An example that template adaptation added says so, through the store and back; others carry
+// no such field, so stores without adaptation keep their text.
+TEST(TemplateStore, AnAdaptedExampleIsMarkedAndReadBack) {
+  gesture_example seen = example("a7", 1.5);
+  seen.adapted = true;
+  const auto marked = example_to_json(seen);
+  EXPECT_EQ(marked.at("adapted"), true);
+  EXPECT_TRUE(example_from_json(marked, "examples[0]", 2).adapted);
+  const auto plain = example_to_json(example("e1", 1.0));
+  EXPECT_FALSE(plain.contains("adapted"));
+  EXPECT_FALSE(example_from_json(plain, "examples[0]", 2).adapted);
+  auto bad = marked;
+  bad["adapted"] = "yes";
+  try {
+    (void)example_from_json(bad, "examples[0]", 2);
+    ADD_FAILURE() << "a non-boolean adapted was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("examples[0].adapted"), std::string::npos) << e.what();
+  }
+}

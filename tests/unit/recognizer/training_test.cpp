@@ -155,3 +155,54 @@ TEST(RecognizerTraining, PruningGivesTheSameAnswerAsExhaustiveSearch) {
     }
   }
 }
+
+// Template adaptation keeps the user's own examples and only the latest recognitions; the class
+// it leaves is the one training from scratch on those examples would give.
+TEST(RecognizerTraining, AdaptationKeepsTheUsersExamplesAndOnlyTheLatestRecognitions) {
+  training_settings s;
+  s.recent_examples = 2;
+  gesture_class c;
+  c.name = "ramp";
+  for (double g : {1.0, 1.1, 1.2}) c.examples.push_back(ramp("user" + std::to_string(c.examples.size()), g));
+  train_class(c, s, {});
+  for (int k = 0; k < 4; ++k) adopt_recognition(c, ramp("seen" + std::to_string(k), 1.3 + 0.1 * k), s, {});
+  std::vector<std::string> ids;
+  for (const auto& e : c.examples) ids.push_back(e.id + (e.adapted ? "*" : ""));
+  EXPECT_EQ(ids, (std::vector<std::string>{"user0", "user1", "user2", "seen2*", "seen3*"}));
+  gesture_class fresh = c;
+  fresh.distances = {};
+  train_class(fresh, s, {});
+  EXPECT_EQ(c.distances.values, fresh.distances.values);
+  EXPECT_EQ(c.templates, fresh.templates);
+  EXPECT_EQ(c.threshold, fresh.threshold);
+
+  s.recent_examples = 0;  // off: nothing is kept
+  adopt_recognition(c, ramp("seen4", 1.7), s, {});
+  EXPECT_EQ(c.examples.size(), 5u);
+}
+
+// A gesture that drifts a little each time it is made (here: larger each time) stays recognized
+// with adaptation; without it, it drifts out of its class's threshold.
+TEST(RecognizerTraining, AdaptationFollowsAGestureThatDrifts) {
+  auto run = [](std::size_t recent) {
+    training_settings s;
+    s.templates = 0;
+    s.recent_examples = recent;
+    std::vector<gesture_class> classes(1);
+    classes[0].name = "ramp";
+    for (double g : {1.0, 1.05, 1.1}) classes[0].examples.push_back(ramp(std::to_string(g), g));
+    train_class(classes[0], s, {});
+    classifier_settings cs;
+    std::size_t recognized = 0;
+    for (int k = 1; k <= 10; ++k) {
+      const gesture_example seen = ramp("seen" + std::to_string(k), 1.1 + 0.05 * k);
+      const classification r = classify(classes, seen.sample.features, cs);
+      if (!r.accepted) continue;
+      ++recognized;
+      adopt_recognition(classes[0], seen, s, {});
+    }
+    return recognized;
+  };
+  EXPECT_EQ(run(3), 10u);
+  EXPECT_LT(run(0), 4u);
+}

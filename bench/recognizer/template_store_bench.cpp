@@ -84,8 +84,41 @@ void BM_edit_retrains_the_class_reusing_distances(benchmark::State& state) {
   retrain_after_edit(state, true);
 }
 
+// Template adaptation in its steady state: a class of the user's 5 examples and state.range(0)
+// recent ones takes one more recognition and drops its oldest, all templates (what
+// docs/recognizer.md measures). Baseline: the same class trained from scratch after the change.
+void adopt_recognition_into_full_class(benchmark::State& state, bool reuse) {
+  auto classes = demo_set(1);
+  auto& c = classes.front();
+  training_settings training;
+  training.templates = 0;
+  training.recent_examples = static_cast<std::size_t>(state.range(0));
+  const dtw_settings dtw;
+  train_class(c, training, dtw);
+  std::size_t k = 0;
+  const auto adopt_one = [&] {
+    gesture_example seen = c.examples[k % 5];
+    seen.id = std::string("seen").append(std::to_string(k++));
+    adopt_recognition(c, std::move(seen), training, dtw);
+  };
+  while (k < training.recent_examples) adopt_one();
+  for (auto _ : state) {
+    if (!reuse) c.distances = {};
+    adopt_one();
+    benchmark::DoNotOptimize(c.threshold);
+  }
+}
+void BM_adopt_recognition_training_from_scratch(benchmark::State& state) {
+  adopt_recognition_into_full_class(state, false);
+}
+void BM_adopt_recognition_reusing_distances(benchmark::State& state) {
+  adopt_recognition_into_full_class(state, true);
+}
+
 }  // namespace
 
+BENCHMARK(BM_adopt_recognition_training_from_scratch)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_adopt_recognition_reusing_distances)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_edit_serialises_the_whole_set)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_edit_with_kept_example_text)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_edit_retrains_the_class_from_scratch)->Arg(5)->Arg(20)->Unit(benchmark::kMillisecond);

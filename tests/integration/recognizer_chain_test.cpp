@@ -15,11 +15,11 @@ using nlohmann::json;
 
 namespace recognizer_chain_test {
 
-json recognizer_pipeline() {
+json recognizer_pipeline(const json& recognizer_params = json::object()) {
   return plugin_config(json::array({
       {{"id", "sensor"}, {"stage", "sensor.tcp"}, {"params", {{"listen", "127.0.0.1:0"}, {"format", "csv"}}}},
       {{"id", "fusion"}, {"stage", "fusion.complementary"}, {"params", json::object()}},
-      {{"id", "recognizer"}, {"stage", "recognizer.dtw"}, {"params", json::object()}},
+      {{"id", "recognizer"}, {"stage", "recognizer.dtw"}, {"params", recognizer_params}},
   }));
 }
 
@@ -146,6 +146,39 @@ TEST(RecognizerChain, AClassAddedOverRestIsRecognizedWithoutARestart) {
     EXPECT_EQ(second[i]["name"], expected[i].name) << second[i].dump();
     expect_segment(second[i], expected[i]);
   }
+}
+
+// Template adaptation through the daemon: each recognition joins its class as a recent example,
+// which the REST resources show; a rejected gesture joins nothing.
+TEST(RecognizerChain, WithAdaptationEachRecognitionJoinsItsClass) {
+  daemon_process d(recognizer_pipeline({{"training", {{"recent_examples", 1}}}}));
+  const uint16_t sensor_port = logged_sensor_port(d);
+  ASSERT_EQ(import_template_classes(d.port(), demo_templates()["classes"]), 201u);
+  ws_client ws(d.port(), "/ws?topics=gesture");
+  ASSERT_TRUE(ws.read_json(10s));
+
+  const csv_recording rec = read_csv_recording(demo_replay_path());
+  csv_sensor_feed feed(sensor_port, rec.header);
+  std::thread sender([&] { feed.send(rec, 0.0, 20.3); });
+  const std::vector<json> events = final_events(ws, 4);
+  sender.join();
+  ASSERT_EQ(events.size(), 4u) << d.stderr_text();
+  EXPECT_EQ(events[0]["event"], "rejected") << events[0].dump();  // digit0/11, as without adaptation
+  const demo_gesture expected[] = {digit1_11, digit4_11, digit0_12};
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(events[i + 1]["event"], "recognized") << events[i + 1].dump();
+    EXPECT_EQ(events[i + 1]["name"], expected[i].name) << events[i + 1].dump();
+  }
+  // digit1 and digit4 were recognized once each, digit0 once (its first one was rejected): each
+  // class now holds its five examples and one adapted.
+  const json listed = http_get(d.port(), "/api/templates").json();
+  ASSERT_EQ(listed["templates"].size(), 3u);
+  for (const auto& c : listed["templates"]) {
+    EXPECT_EQ(c["example_count"], 6) << c.dump();
+    EXPECT_EQ(c["adapted_count"], 1) << c.dump();
+  }
+  const json digit0 = http_get(d.port(), "/api/templates/digit0").json();
+  EXPECT_EQ(digit0["examples"].back().value("adapted", false), true) << digit0["examples"].back()["id"];
 }
 
 }  // namespace recognizer_chain_test

@@ -136,9 +136,11 @@ nlohmann::json class_to_json(const gesture_class& c, bool full) {
                    {"threshold_rule", c.threshold_fixed ? "fixed" : c.threshold_rule},
                    {"templates", templates},
                    {"example_count", c.examples.size()},
-                   {"adapted_count", std::count_if(c.examples.begin(), c.examples.end(),
-                                                   [](const gesture_example& e) { return e.adapted; })},
                    {"training_distances", c.training_distances}};
+  nlohmann::json adapted = nlohmann::json::array();
+  for (const auto& e : c.examples)
+    if (e.adapted) adapted.push_back(e.id);
+  j["adapted_examples"] = adapted;
   if (full) {
     nlohmann::json examples = nlohmann::json::array();
     for (const auto& e : c.examples) examples.push_back(example_to_json(e));

@@ -46,6 +46,31 @@ test('a template\'s examples show the template and each distance against the thr
   await page.click('#tabs button[data-tab="live"]');
 });
 
+test('examples that template adaptation kept are marked as adapted', async () => {
+  // A class of two examples, the second as adaptation stores one (a copy of a demo example).
+  const { classes } = await (await fetch(`${base}/api/templates?export=1`)).json();
+  const [own, seen] = classes[0].examples;
+  const body = { name: 'adapted-check', examples: [{ ...own, id: 'own' }, { ...seen, id: 'seen', adapted: true }] };
+  const made = await fetch(`${base}/api/templates`, { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(body) });
+  assert.equal(made.status, 201, await made.text());
+  try {
+    await page.click('#tabs button[data-tab="templates"]');
+    await page.click('#tpl-refresh');
+    const row = page.locator('#tpl-table tr[data-name="adapted-check"]');
+    await row.waitFor({ timeout: 10000 });
+    assert.equal((await row.locator('td').nth(1).textContent()).trim(), '2 (1 adapted)');
+    await row.locator('button:has-text("Examples")').click();
+    const list = page.locator('#tpl-table tr[data-examples-of="adapted-check"] li');
+    await list.first().waitFor({ timeout: 10000 });
+    const labels = Object.fromEntries(
+      await list.evaluateAll((lis) => lis.map((li) => [li.dataset.example, li.querySelector('span').textContent])));
+    assert.match(labels.seen, /adapted/, JSON.stringify(labels));
+    assert.doesNotMatch(labels.own, /adapted/, JSON.stringify(labels));
+  } finally {
+    await fetch(`${base}/api/templates/adapted-check`, { method: 'DELETE' });
+  }
+});
+
 test('no console errors', () => {
   assert.deepEqual(viewer.console_errors, []);
 });

@@ -175,7 +175,7 @@ TEST(RecognizerChain, WithAdaptationEachRecognitionJoinsItsClass) {
   ASSERT_EQ(listed["templates"].size(), 3u);
   for (const auto& c : listed["templates"]) {
     EXPECT_EQ(c["example_count"], 6) << c.dump();
-    EXPECT_EQ(c["adapted_count"], 1) << c.dump();
+    EXPECT_EQ(c["adapted_examples"].size(), 1u) << c.dump();
   }
   const json digit0 = http_get(d.port(), "/api/templates/digit0").json();
   EXPECT_EQ(digit0["examples"].back().value("adapted", false), true) << digit0["examples"].back()["id"];

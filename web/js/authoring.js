@@ -78,7 +78,9 @@ export class authoring {
         toggle.setAttribute('aria-expanded', String(this.open_.has(t.name)));
         actions.append(toggle, ' ', button('Rename', () => this.rename_template_(t.name)), ' ',
                        button('Delete', () => this.delete_template_(t.name)));
-        cells(tr, [t.name, String(t.example_count), Number.isFinite(t.threshold) ? t.threshold.toFixed(2) : '–', actions]);
+        const adapted = (t.adapted_examples || []).length;
+        const count = adapted ? `${t.example_count} (${adapted} adapted)` : String(t.example_count);
+        cells(tr, [t.name, count, Number.isFinite(t.threshold) ? t.threshold.toFixed(2) : '–', actions]);
         body.append(tr);
         if (this.open_.has(t.name)) body.append(this.examples_row_(t));
       }
@@ -112,8 +114,10 @@ export class authoring {
       li.dataset.example = id;
       const is_template = (t.templates || []).includes(id);
       const d = id === single ? null : distances.shift();
+      // adapted: kept by template adaptation from a recognition, not recorded by the user
+      const marks = [is_template && 'template', (t.adapted_examples || []).includes(id) && 'adapted'].filter(Boolean);
       const label = document.createElement('span');
-      label.textContent = is_template ? `${id} (template)` : id;
+      label.textContent = marks.length ? `${id} (${marks.join(', ')})` : id;
       li.append(label);
       if (d != null) {
         const bar = document.createElement('span');

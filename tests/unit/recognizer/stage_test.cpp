@@ -364,7 +364,7 @@ TEST(RecognizerStage, AdaptationKeepsTheLatestRecognitionsInTheStore) {
     }
     const auto shake = s.request("GET", "/api/templates/{name}", "", "shake").body;
     EXPECT_EQ(shake["example_count"], 5);
-    EXPECT_EQ(shake["adapted_count"], 2);
+    EXPECT_EQ(shake["adapted_examples"].size(), 2u);
     const auto circle = s.request("GET", "/api/templates/{name}", "", "circle").body;
     EXPECT_EQ(circle["example_count"], 3) << "only the recognized class learns";
   }

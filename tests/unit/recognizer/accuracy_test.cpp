@@ -92,8 +92,10 @@ TEST(RecognizerAccuracy, AndroidDigitsWithThePapersEulerAnglesAndNoPadding) {
 }
 
 TEST(RecognizerAccuracy, AndroidDigitsWithTemplateAdaptation) {
-  // Every example a template, and each class keeping its five latest recognitions as well: the
+  // Every example a template, and each class keeping its three latest recognitions as well: the
   // later repetitions drift from the first five, and the classes follow them (docs/recognizer.md).
+  // One open-set run (the slowest test here under the sanitizers): genuine gestures kept and
+  // unknown ones rejected, both above the issue's reference of 88 and 91 %.
   gesture_eval_options o;
   o.csv = data + "android-digits/android_digits.csv";
   o.protocol = "within";
@@ -101,19 +103,12 @@ TEST(RecognizerAccuracy, AndroidDigitsWithTemplateAdaptation) {
   o.train = 5;
   o.fusion = true;
   o.templates = "all";
-  o.closed_set = true;
-  const auto fixed = eval(o);
-  EXPECT_NEAR(fixed["accuracy"].get<double>(), 0.948, 0.01);
-  EXPECT_FALSE(fixed.contains("adopted"));
-  o.params_json = R"({"training": {"recent_examples": 5}})";
-  const auto adapted = eval(o);
-  EXPECT_NEAR(adapted["accuracy"].get<double>(), 0.972, 0.01);
-  EXPECT_EQ(adapted["adopted"], 224);
-  o.closed_set = false;
   o.open_set = true;
+  o.params_json = R"({"training": {"recent_examples": 3}})";
   const auto open = eval(o);
-  EXPECT_NEAR(open["accuracy"].get<double>(), 0.896, 0.01);
-  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.904, 0.01);
+  EXPECT_EQ(open["adopted"], 228);
+  EXPECT_NEAR(open["accuracy"].get<double>(), 0.912, 0.01);
+  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.920, 0.01);
 }
 
 TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {

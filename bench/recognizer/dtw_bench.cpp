@@ -103,14 +103,17 @@ void BM_band_dtw_default_band(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(k), benchmark::Counter::kIsRate);
 }
 
-// One live sample with 50 templates (10 classes x 5), during a gesture (early recognition on).
-void BM_live_sample_50_templates(benchmark::State& state) {
+// One live sample with 10 classes of state.range(0) templates each, during a gesture (early
+// recognition on): 5 is the user's own five examples, 10 those and five adapted ones (template
+// adaptation with every example a template, docs/recognizer.md).
+void BM_live_sample_10_classes(benchmark::State& state) {
+  const auto per_class = static_cast<int>(state.range(0));
   recognizer_settings s;
   std::mt19937 rng(2);
   std::vector<gesture_class> classes(10);
   for (std::size_t c = 0; c < classes.size(); ++c) {
     classes[c].name = std::string("c").append(std::to_string(c));  // not "c" + ...: gcc 12 -Wrestrict
-    for (int e = 0; e < 5; ++e) {
+    for (int e = 0; e < per_class; ++e) {
       gesture_example ex;
       ex.id = std::to_string(e);
       ex.sample.features = random_walk(rng, 120, 9);
@@ -119,7 +122,7 @@ void BM_live_sample_50_templates(benchmark::State& state) {
       ex.sample.duration = 1.2;
       classes[c].examples.push_back(ex);
     }
-    classes[c].templates = {0, 1, 2, 3, 4};
+    for (int e = 0; e < per_class; ++e) classes[c].templates.push_back(static_cast<std::size_t>(e));
     classes[c].threshold = 1.0;
   }
   live_recognizer live(s, &classes);
@@ -148,5 +151,5 @@ void BM_live_sample_50_templates(benchmark::State& state) {
 BENCHMARK(BM_plain_two_row_full_dtw);
 BENCHMARK(BM_band_dtw_10_percent);
 BENCHMARK(BM_band_dtw_default_band);
-BENCHMARK(BM_live_sample_50_templates);
+BENCHMARK(BM_live_sample_10_classes)->ArgName("templates_per_class")->Arg(5)->Arg(10);
 BENCHMARK_MAIN();

@@ -18,6 +18,17 @@ nlohmann::json eval(gesture_eval_options o) {
 
 const std::string data = std::string(MARIONETTE_SHARED_DIR) + "/data/gestures/";
 
+// The protocol on android-digits: within the user, the first 5 recordings of each digit
+// to train, the other 25 to test.
+gesture_eval_options android_digits_within_user() {
+  gesture_eval_options o;
+  o.csv = data + "android-digits/android_digits.csv";
+  o.protocol = "within";
+  o.group = {"user"};
+  o.train = 5;
+  return o;
+}
+
 }  // namespace
 
 // The figures recorded in docs/recognizer.md, with a small tolerance.
@@ -36,11 +47,7 @@ TEST(RecognizerAccuracy, RacketSportsPlainDtwBaseline) {
 }
 
 TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
-  gesture_eval_options o;
-  o.csv = data + "android-digits/android_digits.csv";
-  o.protocol = "within";
-  o.group = {"user"};
-  o.train = 5;
+  gesture_eval_options o = android_digits_within_user();
   o.closed_set = true;
   // The baseline: plain 1-NN DTW on z-normalised raw accel + gyro, whole recordings.
   o.params_json =
@@ -72,11 +79,7 @@ TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
 
 TEST(RecognizerAccuracy, AndroidDigitsWithThePapersEulerAnglesAndNoPadding) {
   // The earlier defaults, the paper's features as they are: 2 points lower closed and open.
-  gesture_eval_options o;
-  o.csv = data + "android-digits/android_digits.csv";
-  o.protocol = "within";
-  o.group = {"user"};
-  o.train = 5;
+  gesture_eval_options o = android_digits_within_user();
   o.fusion = true;
   o.closed_set = true;
   o.params_json =
@@ -96,11 +99,7 @@ TEST(RecognizerAccuracy, AndroidDigitsWithTemplateAdaptation) {
   // later repetitions drift from the first five, and the classes follow them (docs/recognizer.md).
   // One open-set run (the slowest test here under the sanitizers): genuine gestures kept and
   // unknown ones rejected, both above the reference of 88 and 91 %.
-  gesture_eval_options o;
-  o.csv = data + "android-digits/android_digits.csv";
-  o.protocol = "within";
-  o.group = {"user"};
-  o.train = 5;
+  gesture_eval_options o = android_digits_within_user();
   o.fusion = true;
   o.templates = "all";
   o.open_set = true;

@@ -206,10 +206,11 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
         }
         if (settings.training.recent_examples > 0) {
           // As the live stage does: what the null class accepts joins the class it was taken for.
-          classifier_settings live = settings.classifier;
-          live.null_class = true;
-          const classification a =
-              settings.classifier.null_class ? r : classify(trained, prep.samples[i].features, live);
+          const classification a = settings.classifier.null_class ? r : [&] {
+            classifier_settings live = settings.classifier;
+            live.null_class = true;
+            return classify(trained, prep.samples[i].features, live);
+          }();
           if (a.accepted && !a.candidates.empty()) {
             adopt_recognition(trained[a.candidates.front().class_index],
                               {fmt::format("a{}", i), prep.samples[i]}, settings.training, settings.dtw);

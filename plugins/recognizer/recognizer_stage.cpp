@@ -136,7 +136,7 @@ void recognizer_stage::add_example(const std::string& name, gesture_example e) {
     classes_.push_back(std::move(c));
     it = classes_.end() - 1;
   }
-  if (e.id.empty()) e.id = fmt::format("e{}", next_example_++);
+  if (e.id.empty()) e.id = fresh_example_id(*it, 'e');
   for (const auto& other : it->examples)
     if (other.id == e.id) throw sdk::http_error(409, "example exists", e.id);
   it->examples.push_back(std::move(e));
@@ -242,7 +242,7 @@ void recognizer_stage::add_routes() {
     const auto& ex = body.at("examples");
     for (std::size_t i = 0; i < ex.size(); ++i) {
       gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);
-      if (e.id.empty()) e.id = fmt::format("e{}", next_example_++);
+      if (e.id.empty()) e.id = fresh_example_id(c, 'e');
       c.examples.push_back(std::move(e));
     }
     if (body.contains("threshold") && !body.at("threshold").is_null()) {
@@ -277,7 +277,7 @@ void recognizer_stage::add_routes() {
       const auto& ex = body.at("examples");
       for (std::size_t i = 0; i < ex.size(); ++i) {
         gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);
-        if (e.id.empty()) e.id = fmt::format("e{}", next_example_++);
+        if (e.id.empty()) e.id = fresh_example_id(updated, 'e');
         updated.examples.push_back(std::move(e));
       }
     }
@@ -400,15 +400,19 @@ mar_status recognizer_stage::process(const mar_message& m) {
   return MAR_OK;
 }
 
+std::string recognizer_stage::fresh_example_id(const gesture_class& c, char prefix) {
+  for (;;) {
+    std::string id = fmt::format("{}{}", prefix, next_example_++);
+    if (std::none_of(c.examples.begin(), c.examples.end(),
+                     [&](const gesture_example& x) { return x.id == id; }))
+      return id;
+  }
+}
+
 void recognizer_stage::adopt(const gesture_report& r) {
   gesture_class& c = find_class(r.name);
   gesture_example e;
-  const auto taken = [&](const std::string& id) {
-    return std::any_of(c.examples.begin(), c.examples.end(),
-                       [&](const gesture_example& x) { return x.id == id; });
-  };
-  do e.id = fmt::format("a{}", next_example_++);
-  while (taken(e.id));
+  e.id = fresh_example_id(c, 'a');
   e.sample = *r.sample;
   adopt_recognition(c, std::move(e), settings_.training, settings_.dtw);
   host().debug(fmt::format("kept a recognition of \"{}\" as a recent example", r.name));

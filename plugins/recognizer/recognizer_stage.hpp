@@ -38,6 +38,8 @@ class recognizer_stage final : public sdk::stage {
   void emit(const gesture_report& r);
   // Template adaptation: the recognized gesture joins its class as a recent example.
   void adopt(const gesture_report& r);
+  // A new example id ("e12"; "a12" for an adapted one) that class c does not hold yet.
+  std::string fresh_example_id(const gesture_class& c, char prefix);
   void save();
   void changed();
   gesture_example example_from_body(const nlohmann::json& body, const std::string& path,

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "recognizer_stage.hpp"
 #include "synthetic_gesture.hpp"
@@ -380,4 +381,23 @@ TEST(RecognizerStage, AdaptationKeepsTheLatestRecognitionsInTheStore) {
   plain.play(synthetic_gesture(1, 1.2, 1.02));
   EXPECT_EQ(plain.request("GET", "/api/templates/{name}", "", "shake").body["example_count"], 5);
   std::filesystem::remove_all(dir);
+}
+
+// An example posted without an id gets one its class does not hold, also when the client named
+// earlier examples the way the stage names its own.
+TEST(RecognizerStage, AnExampleWithoutAnIdGetsOneItsClassDoesNotHold) {
+  test_host host(fresh_dir("ids"));
+  live_stage s(host);
+  auto body = class_body("circle", 0);
+  body["examples"][0]["id"] = "e1";
+  body["examples"][1]["id"] = "e2";
+  ASSERT_EQ(s.request("POST", "/api/templates", body.dump()).status, 201);
+  const nlohmann::json one{{"samples", samples_of(synthetic_gesture(0, 1.2, 0.95))}};
+  const auto added = s.request("POST", "/api/templates/{name}/examples", one.dump(), "circle");
+  ASSERT_EQ(added.status, 201) << added.body.dump();
+  const auto ids = s.request("GET", "/api/templates/{name}", "", "circle").body;
+  std::set<std::string> unique;
+  for (const auto& e : ids["examples"]) unique.insert(e["id"].get<std::string>());
+  EXPECT_EQ(unique.size(), 4u) << ids["examples"].dump();
+  std::filesystem::remove_all(host.dir);
 }

@@ -302,6 +302,8 @@ TEST(Fault, AHundredMegabyteFrameIsClosedWith1009WhileOthersAreServed) {
   ASSERT_TRUE(bystander.read_json(3000ms));  // skeleton
   ws_client big(d.port(), "/ws?topics=pose");
   ASSERT_TRUE(big.read_json(3000ms));
+  // Named while connected: once the close frame is read the client may have closed its socket.
+  const std::string big_peer = peer_name(big.socket());
   // A masked text frame header announcing 100 MB, then the first 64 kB of it.
   const uint64_t length = 100ull * 1024 * 1024;
   std::string frame = {'\x81', '\xff'};
@@ -316,7 +318,6 @@ TEST(Fault, AHundredMegabyteFrameIsClosedWith1009WhileOthersAreServed) {
   }
   ASSERT_TRUE(big.close_code());
   EXPECT_EQ(*big.close_code(), 1009u);
-  const std::string big_peer = peer_name(big.socket());
   // The rest of the 100 MB: discarded or refused by the daemon, bounded by the send timeout.
   const std::string chunk(1024 * 1024, 'a');
   for (int i = 0; i < 100 && !ec; ++i) boost::asio::write(big.socket(), boost::asio::buffer(chunk), ec);

@@ -707,6 +707,8 @@ components:
         example_count: {type: integer}
         examples: {type: array, items: {type: string}}
         training_distances: {type: array, items: {type: number}}
+        adapted_examples: {type: array, items: {type: string}, description: "the examples template adaptation kept from recognitions"}
+        example_distances: {type: object, additionalProperties: {type: number}, description: "the training distances by example id: each of the user's own examples to its nearest other template"}
     Example:
       type: object
       description: raw samples (cut and featurised like the live stream) or features already made

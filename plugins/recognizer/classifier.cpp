@@ -7,9 +7,9 @@ namespace marionette::recognizer {
 classification classify(const std::vector<gesture_class>& classes, const series& query,
                         const classifier_settings& settings, long skip_class) {
   classification out;
-  // The ratio test needs the second-nearest class exactly.
-  const std::size_t keep =
-      std::max<std::size_t>(settings.null_class && settings.max_ratio < 1.0 ? 2 : 1, settings.candidates);
+  // The ratio test and template adaptation need the second-nearest class exactly.
+  const bool second = settings.rank_second || (settings.null_class && settings.max_ratio < 1.0);
+  const std::size_t keep = std::max<std::size_t>(second ? 2 : 1, settings.candidates);
   std::vector<candidate> best(classes.size());
   for (std::size_t c = 0; c < classes.size(); ++c) {
     best[c].class_index = c;

@@ -20,6 +20,9 @@ struct classifier_settings {
   // two known classes). 1 or more turns it off; it needs two classes to apply.
   double max_ratio = 1.0;
   bool lower_bounds = true;  // skip templates whose exact lower bound cannot win
+  // Rank the second-nearest class exactly even when `candidates` is 1 (template adaptation checks
+  // that a recognition is unambiguous against it).
+  bool rank_second = false;
 };
 
 struct candidate {

@@ -23,8 +23,10 @@ struct gesture_class {
   double threshold = 0.0;              // normalised DTW distance; above it: null class
   std::string threshold_rule;          // the rule that set it
   bool threshold_fixed = false;        // set by hand: training keeps it
-  // The distances the threshold was computed from (each example to its nearest other template).
+  // The distances the threshold was computed from (each of the user's own examples to its nearest
+  // other template).
   std::vector<double> training_distances;
+  std::vector<std::size_t> training_examples;  // the example (index) each of those is for
   // DTW distances between its examples, from the last training (not saved): retraining reuses
   // those between examples it has ids for, so an added example costs one DTW per other example
   // and a removed one none. Cleared when examples are replaced under the ids they had.

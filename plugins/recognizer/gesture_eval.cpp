@@ -211,7 +211,10 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
             live.null_class = true;
             return classify(trained, prep.samples[i].features, live);
           }();
-          if (a.accepted && !a.candidates.empty()) {
+          if (a.accepted && !a.candidates.empty() &&
+              worth_adopting(a.candidates[0].distance,
+                             a.candidates.size() > 1 ? a.candidates[1].distance : dtw_infinity,
+                             settings.training)) {
             adopt_recognition(trained[a.candidates.front().class_index],
                               {fmt::format("a{}", i), prep.samples[i]}, settings.training, settings.dtw);
             ++adopted;

@@ -53,7 +53,8 @@ inline constexpr char recognizer_params_schema[] = R"json({
         "threshold_rule": {"type": "string", "enum": ["scaled", "mean", "margin", "paper"], "default": "mean"},
         "margin_k": {"type": "number", "minimum": 0, "default": 3},
         "scale": {"type": "number", "exclusiveMinimum": 0, "default": 1.3},
-        "recent_examples": {"type": "integer", "minimum": 0, "maximum": 100, "default": 0, "description": "template adaptation: a class keeps this many of its latest recognitions as extra examples (0: off)"}
+        "recent_examples": {"type": "integer", "minimum": 0, "maximum": 100, "default": 5, "description": "template adaptation: a class keeps this many of its latest recognitions as extra templates (0: off)"},
+        "adoption_ratio": {"type": "number", "exclusiveMinimum": 0, "maximum": 1, "default": 0.8, "description": "template adaptation takes a recognition only when its class's distance is at most this fraction of the next class's"}
       }
     },
     "recognition": {

@@ -394,7 +394,9 @@ mar_status recognizer_stage::process(const mar_message& m) {
       host().info(fmt::format("recorded an example of \"{}\"", name));
     }
     emit(r);
-    if (r.kind == MAR_GESTURE_RECOGNIZED && r.sample && !recorded && settings_.training.recent_examples > 0)
+    if (r.kind == MAR_GESTURE_RECOGNIZED && r.sample && !recorded &&
+        worth_adopting(r.distance, r.candidates.size() > 1 ? r.candidates[1].distance : dtw_infinity,
+                       settings_.training))
       adopt(r);
   }
   return MAR_OK;

@@ -120,7 +120,8 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   s.dtw.max_length_ratio = number(d, "max_length_ratio", s.dtw.max_length_ratio, "dtw.", 1.0);
 
   const auto& t = object_at(params, "training", "");
-  check_keys(t, "training.", {"templates", "threshold_rule", "margin_k", "scale", "recent_examples"});
+  check_keys(t, "training.",
+             {"templates", "threshold_rule", "margin_k", "scale", "recent_examples", "adoption_ratio"});
   if (t.contains("templates")) {
     const auto& v = t.at("templates");
     if (v.is_string() && v.get<std::string>() == "all")
@@ -140,6 +141,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
       bad_setting("training.recent_examples", "must be an integer from 0 to 100");
     s.training.recent_examples = v.get<std::size_t>();
   }
+  s.training.adoption_ratio = number(t, "adoption_ratio", s.training.adoption_ratio, "training.", 1e-9, 1.0);
 
   const auto& r = object_at(params, "recognition", "");
   check_keys(r, "recognition.", {"candidates", "null_class", "max_ratio"});
@@ -147,6 +149,7 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   s.classifier.null_class = boolean(r, "null_class", true, "recognition.");
   s.classifier.max_ratio = number(r, "max_ratio", s.classifier.max_ratio, "recognition.", 0.0, 1.0);
   s.classifier.dtw = s.dtw;
+  s.classifier.rank_second = s.training.recent_examples > 0;
 
   const auto& e = object_at(params, "early", "");
   check_keys(e, "early.", {"enabled", "interval", "min_progress"});
@@ -188,7 +191,8 @@ nlohmann::json settings_to_json(const recognizer_settings& s) {
             {"threshold_rule", s.training.threshold_rule},
             {"margin_k", s.training.margin_k},
             {"scale", s.training.scale},
-            {"recent_examples", s.training.recent_examples}}},
+            {"recent_examples", s.training.recent_examples},
+            {"adoption_ratio", s.training.adoption_ratio}}},
           {"recognition",
            {{"candidates", s.classifier.candidates},
             {"null_class", s.classifier.null_class},

@@ -141,6 +141,11 @@ nlohmann::json class_to_json(const gesture_class& c, bool full) {
   for (const auto& e : c.examples)
     if (e.adapted) adapted.push_back(e.id);
   j["adapted_examples"] = adapted;
+  // The same distances by example id, for a client that shows each example against the threshold.
+  nlohmann::json by_example = nlohmann::json::object();
+  for (std::size_t k = 0; k < c.training_examples.size() && k < c.training_distances.size(); ++k)
+    by_example[c.examples[c.training_examples[k]].id] = c.training_distances[k];
+  j["example_distances"] = by_example;
   if (full) {
     nlohmann::json examples = nlohmann::json::array();
     for (const auto& e : c.examples) examples.push_back(example_to_json(e));

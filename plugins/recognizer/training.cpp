@@ -99,12 +99,25 @@ std::vector<std::size_t> select_templates(const std::vector<std::vector<double>>
 
 std::vector<double> nearest_template_distances(const std::vector<std::vector<double>>& dist,
                                                const std::vector<std::size_t>& templates) {
+  std::vector<std::size_t> all(dist.size());
+  std::iota(all.begin(), all.end(), 0);
+  return nearest_template_distances(dist, templates, all);
+}
+
+std::vector<double> nearest_template_distances(const std::vector<std::vector<double>>& dist,
+                                               const std::vector<std::size_t>& templates,
+                                               const std::vector<std::size_t>& examples,
+                                               std::vector<std::size_t>* which) {
   std::vector<double> out;
-  for (std::size_t e = 0; e < dist.size(); ++e) {
+  if (which) which->clear();
+  for (std::size_t e : examples) {
     double best = std::numeric_limits<double>::infinity();
     for (std::size_t t : templates)
       if (t != e) best = std::min(best, dist[e][t]);
-    if (std::isfinite(best)) out.push_back(best);
+    if (std::isfinite(best)) {
+      out.push_back(best);
+      if (which) which->push_back(e);
+    }
   }
   return out;
 }
@@ -129,12 +142,24 @@ void train_class(gesture_class& c, const training_settings& settings, const dtw_
   known.ids.clear();
   for (const auto& e : c.examples) known.ids.push_back(e.id);
   const auto& dist = known.values;
-  c.templates = select_templates(dist, settings.templates);
-  c.training_distances = nearest_template_distances(dist, c.templates);
+  std::vector<std::size_t> own, adapted;
+  for (std::size_t i = 0; i < c.examples.size(); ++i) (c.examples[i].adapted ? adapted : own).push_back(i);
+  if (own.empty()) std::swap(own, adapted);  // a class of adapted examples alone (an import) learns from them
+  std::vector<std::vector<double>> own_dist(own.size(), std::vector<double>(own.size()));
+  for (std::size_t a = 0; a < own.size(); ++a)
+    for (std::size_t b = 0; b < own.size(); ++b) own_dist[a][b] = dist[own[a]][own[b]];
+  c.templates = adapted;
+  for (std::size_t t : select_templates(own_dist, settings.templates)) c.templates.push_back(own[t]);
+  std::sort(c.templates.begin(), c.templates.end());
+  c.training_distances = nearest_template_distances(dist, c.templates, own, &c.training_examples);
   if (!c.threshold_fixed) {
     c.threshold = threshold_from_distances(c.training_distances, settings);
     c.threshold_rule = settings.threshold_rule;
   }
+}
+
+bool worth_adopting(double nearest, double next, const training_settings& settings) {
+  return settings.recent_examples > 0 && (!std::isfinite(next) || nearest <= settings.adoption_ratio * next);
 }
 
 void adopt_recognition(gesture_class& c, gesture_example recognized, const training_settings& settings,

@@ -15,7 +15,8 @@ struct training_settings {
   // Templates per class: 1 (default, the paper's rule: the example with the minimum total
   // normalised distance to the other N-1), K (k-medoids), or 0 for all examples.
   std::size_t templates = 1;
-  // Rejection threshold rule, from the distances D of each example to its nearest other template:
+  // Rejection threshold rule, from the distances D of each of the user's own examples to its
+  // nearest other template:
   //   "paper"   mean(D) (the paper's rule; rejects about half of genuine gestures)
   //   "mean"    scale * mean(D) (default, scale 1.3: the best measured trade of genuine gestures
   //             kept and unknown ones rejected, docs/recognizer.md)
@@ -24,10 +25,14 @@ struct training_settings {
   std::string threshold_rule = "mean";
   double margin_k = 3.0;
   double scale = 1.3;
-  // Template adaptation: how many of a class's latest recognitions it keeps as extra examples,
-  // so its templates and threshold follow the user's drift over a session (0, the default: off;
-  // docs/recognizer.md measures it).
-  std::size_t recent_examples = 0;
+  // Template adaptation: how many of a class's latest recognitions it keeps as extra templates, so
+  // it follows the user's drift over a session (0: off; docs/recognizer.md measures it). The
+  // user's own examples still choose the templates and set the threshold.
+  std::size_t recent_examples = 5;
+  // A recognition is adopted only when it is unambiguous: its class's distance at most this
+  // fraction of the next class's. A gesture about as near two classes may belong to either, and
+  // adopting it wrongly would pull its class toward the other.
+  double adoption_ratio = 0.8;
   // Threshold of a class with one example (no distances to learn from); infinity accepts all.
   double single_example_threshold = dtw_infinity;
 };
@@ -42,15 +47,28 @@ std::vector<std::vector<double>> pairwise_distances(const std::vector<gesture_ex
 // Step 1: template indices: the medoid, k medoids, or all.
 std::vector<std::size_t> select_templates(const std::vector<std::vector<double>>& distances, std::size_t k);
 
-// Step 2: D, the distance of each example to its nearest template other than itself.
+// Step 2: D, the distance of each example to its nearest template other than itself (none for an
+// example with no other template); with `examples`, of those examples only, and `which` gets the
+// example each distance is for.
 std::vector<double> nearest_template_distances(const std::vector<std::vector<double>>& distances,
                                                const std::vector<std::size_t>& templates);
+std::vector<double> nearest_template_distances(const std::vector<std::vector<double>>& distances,
+                                               const std::vector<std::size_t>& templates,
+                                               const std::vector<std::size_t>& examples,
+                                               std::vector<std::size_t>* which = nullptr);
 
 // Step 3: the threshold from D by the rule.
 double threshold_from_distances(const std::vector<double>& d, const training_settings& settings);
 
-// All steps, on one class (keeps a fixed threshold). Reuses c.distances (see there).
+// All steps, on one class (keeps a fixed threshold). Reuses c.distances (see there). The user's
+// own examples choose the templates and are the threshold's evidence; adapted examples join the
+// templates only (they were accepted by that threshold, and the nearness of several similar recent
+// gestures to one another would otherwise shrink it).
 void train_class(gesture_class& c, const training_settings& settings, const dtw_settings& dtw);
+
+// Whether template adaptation takes a recognition at `nearest` (its class's distance) when the next
+// class lies at `next` (infinity when there is none).
+bool worth_adopting(double nearest, double next, const training_settings& settings);
 
 // Template adaptation: keeps `recognized`, a gesture just recognized as class c, as an example of
 // c marked adapted, drops c's oldest adapted examples beyond settings.recent_examples, and

@@ -105,15 +105,14 @@ export class authoring {
     const list = document.createElement('ol');
     list.className = 'example-list';
     list.setAttribute('aria-label', `examples of ${t.name}`);
-    // training_distances has one entry per example, but none for a class's single template
-    const distances = [...(t.training_distances || [])];
-    const single = (t.templates || []).length === 1 ? t.templates[0] : null;
-    const scale = Math.max(t.threshold || 0, ...distances) * 1.1 || 1;
+    // the threshold's evidence: each of the user's own examples against its nearest other template
+    const by_example = t.example_distances || {};
+    const scale = Math.max(t.threshold || 0, ...Object.values(by_example)) * 1.1 || 1;
     for (const id of t.examples || []) {
       const li = document.createElement('li');
       li.dataset.example = id;
       const is_template = (t.templates || []).includes(id);
-      const d = id === single ? null : distances.shift();
+      const d = by_example[id] ?? null;
       // adapted: kept by template adaptation from a recognition, not recorded by the user
       const marks = [is_template && 'template', (t.adapted_examples || []).includes(id) && 'adapted'].filter(Boolean);
       const label = document.createElement('span');

@@ -38,12 +38,22 @@ TEST(RecognizerAccuracy, RacketSportsPlainDtwBaseline) {
   o.templates = "all";
   o.closed_set = true;
   o.params_json =
-      R"({"features": {"normalise": "none"}, "dtw": {"band": 0.1}, "segmentation": {"mode": "off"}})";
+      R"({"features": {"normalise": "none"}, "dtw": {"band": 0.1}, "segmentation": {"mode": "off"},
+                      "training": {"recent_examples": 0}})";
   const auto j = eval(o);
   EXPECT_EQ(j["tested"], 152);
   EXPECT_NEAR(j["accuracy"].get<double>(), 0.8947, 0.005);
   EXPECT_EQ(j["confusion"].size(), 4u);
   EXPECT_EQ(j["confusion"]["Squash_ForehandBoast"]["null"], 0);
+  EXPECT_FALSE(j.contains("adopted"));
+  // With the default template adaptation: its test recordings are other players' than its
+  // training ones, so there is no drift to follow, and adopting only unambiguous recognitions
+  // costs nothing (adopting every accepted one cost 3.3 points).
+  o.params_json =
+      R"({"features": {"normalise": "none"}, "dtw": {"band": 0.1}, "segmentation": {"mode": "off"}})";
+  const auto adapted = eval(o);
+  EXPECT_EQ(adapted["adopted"], 97);
+  EXPECT_NEAR(adapted["accuracy"].get<double>(), 0.8947, 0.005);
 }
 
 TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
@@ -51,39 +61,44 @@ TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
   o.closed_set = true;
   // The baseline: plain 1-NN DTW on z-normalised raw accel + gyro, whole recordings.
   o.params_json =
-      R"({"features": {"normalise": "zscore"}, "dtw": {"band": 0.1}, "segmentation": {"mode": "off"}})";
+      R"({"features": {"normalise": "zscore"}, "dtw": {"band": 0.1}, "segmentation": {"mode": "off"},
+                      "training": {"recent_examples": 0}})";
   const auto plain = eval(o);
   EXPECT_EQ(plain["tested"], 250);
   EXPECT_NEAR(plain["accuracy"].get<double>(), 0.824, 0.01);
   // The shipped defaults over the fusion stage's output: gravity-free acceleration, angular
   // rate and the hand's tilt against gravity, each stroke padded by 15 % of its length, at most
-  // 0.3 s (docs/recognizer.md).
+  // 0.3 s, one template per class and its five latest unambiguous recognitions (docs/recognizer.md).
   o.params_json = "{}";
   o.fusion = true;
   const auto fused = eval(o);
   EXPECT_EQ(fused["features"], nlohmann::json({"linear_accel_local", "gyro", "tilt"}));
   EXPECT_EQ(fused["segmented"], 300);
-  EXPECT_NEAR(fused["accuracy"].get<double>(), 0.928, 0.01);
-  // Open set with the default threshold rule: both figures recorded in the docs.
+  EXPECT_EQ(fused["adopted"], 199);
+  EXPECT_NEAR(fused["accuracy"].get<double>(), 0.960, 0.01);
+  // Open set with the default threshold rule: genuine gestures kept and unknown ones rejected,
+  // both above the issue's reference (mean + 3 sd: about 88 and 91 %).
   o.closed_set = false;
   o.open_set = true;
   const auto open = eval(o);
-  EXPECT_NEAR(open["accuracy"].get<double>(), 0.832, 0.01);
-  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.928, 0.01);
-  // Without fusion (the file's accel + gyro): the defaults' padding alone.
+  EXPECT_NEAR(open["accuracy"].get<double>(), 0.900, 0.01);
+  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.944, 0.01);
+  // Without fusion (the file's accel + gyro).
   o.fusion = false;
   o.closed_set = true;
   o.open_set = false;
-  EXPECT_NEAR(eval(o)["accuracy"].get<double>(), 0.948, 0.01);
+  EXPECT_NEAR(eval(o)["accuracy"].get<double>(), 0.956, 0.01);
 }
 
 TEST(RecognizerAccuracy, AndroidDigitsWithThePapersEulerAnglesAndNoPadding) {
-  // The earlier defaults, the paper's features as they are: 2 points lower closed and open.
+  // The earlier defaults, the paper's features as they are and no adaptation: 2 points lower closed
+  // and open than the same without adaptation below.
   gesture_eval_options o = android_digits_within_user();
   o.fusion = true;
   o.closed_set = true;
   o.params_json =
-      R"({"features": {"channels": ["linear_accel_local", "gyro", "euler"]}, "segmentation": {"padding": 0}})";
+      R"({"features": {"channels": ["linear_accel_local", "gyro", "euler"]}, "segmentation": {"padding": 0},
+                      "training": {"recent_examples": 0}})";
   const auto fused = eval(o);
   EXPECT_EQ(fused["features"], nlohmann::json({"linear_accel_local", "gyro", "euler"}));
   EXPECT_NEAR(fused["accuracy"].get<double>(), 0.908, 0.01);
@@ -94,20 +109,21 @@ TEST(RecognizerAccuracy, AndroidDigitsWithThePapersEulerAnglesAndNoPadding) {
   EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.904, 0.01);
 }
 
-TEST(RecognizerAccuracy, AndroidDigitsWithTemplateAdaptation) {
-  // Every example a template, and each class keeping its three latest recognitions as well: the
-  // later repetitions drift from the first five, and the classes follow them (docs/recognizer.md).
-  // One open-set run (the slowest test here under the sanitizers): genuine gestures kept and
-  // unknown ones rejected, both above the issue's reference of 88 and 91 %.
+TEST(RecognizerAccuracy, AndroidDigitsWithoutTemplateAdaptation) {
+  // The defaults with adaptation off: the paper's template alone. The later repetitions drift
+  // from the first five, beyond their class's threshold (docs/recognizer.md), so fewer are kept.
   gesture_eval_options o = android_digits_within_user();
   o.fusion = true;
-  o.templates = "all";
+  o.closed_set = true;
+  o.params_json = R"({"training": {"recent_examples": 0}})";
+  const auto fused = eval(o);
+  EXPECT_FALSE(fused.contains("adopted"));
+  EXPECT_NEAR(fused["accuracy"].get<double>(), 0.928, 0.01);
+  o.closed_set = false;
   o.open_set = true;
-  o.params_json = R"({"training": {"recent_examples": 3}})";
   const auto open = eval(o);
-  EXPECT_EQ(open["adopted"], 228);
-  EXPECT_NEAR(open["accuracy"].get<double>(), 0.912, 0.01);
-  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.920, 0.01);
+  EXPECT_NEAR(open["accuracy"].get<double>(), 0.832, 0.01);
+  EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.928, 0.01);
 }
 
 TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {

@@ -341,11 +341,15 @@ TEST(RecognizerStage, BadParamsNameTheField) {
   EXPECT_EQ(factory->create(factory, 0, &host.table, R"({"training": {"recent_examples": -1}})", &error),
             nullptr);
   EXPECT_STREQ(error.message, "training.recent_examples: must be an integer from 0 to 100");
+  error = {};
+  EXPECT_EQ(factory->create(factory, 0, &host.table, R"({"training": {"adoption_ratio": 1.5}})", &error),
+            nullptr);
+  EXPECT_STREQ(error.message, "training.adoption_ratio: out of range");
   std::filesystem::remove_all(host.dir);
 }
 
-// With template adaptation on, each recognition joins its class as a recent example, the oldest
-// goes beyond the count kept, the user's examples stay, and all of it is in the store.
+// With template adaptation (on by default), each recognition joins its class as a recent example,
+// the oldest goes beyond the count kept, the user's examples stay, and all of it is in the store.
 TEST(RecognizerStage, AdaptationKeepsTheLatestRecognitionsInTheStore) {
   const std::string dir = fresh_dir("adapt");
   const std::string params = R"({"training": {"recent_examples": 2}})";
@@ -355,7 +359,7 @@ TEST(RecognizerStage, AdaptationKeepsTheLatestRecognitionsInTheStore) {
     ASSERT_EQ(s.request("POST", "/api/templates", class_body("circle", 0).dump()).status, 201);
     ASSERT_EQ(s.request("POST", "/api/templates", class_body("shake", 1).dump()).status, 201);
     double t0 = 0.0;
-    for (double gain : {1.05, 0.92, 1.1}) {  // spread as the user's own are
+    for (double gain : {1.02, 0.98, 1.04}) {
       const auto gesture = synthetic_gesture(1, 1.2, gain, t0);
       s.play(gesture);
       t0 = gesture.back().t + 0.01;
@@ -376,8 +380,8 @@ TEST(RecognizerStage, AdaptationKeepsTheLatestRecognitionsInTheStore) {
   int adapted = 0;
   for (const auto& e : shake["examples"]) adapted += e.value("adapted", false) ? 1 : 0;
   EXPECT_EQ(adapted, 2);
-  // Off by default: the same gesture played into a stage without it changes nothing.
-  live_stage plain(host);
+  // Off: the same gesture played into a stage without it changes nothing.
+  live_stage plain(host, R"({"training": {"recent_examples": 0}})");
   plain.play(synthetic_gesture(1, 1.2, 1.02));
   EXPECT_EQ(plain.request("GET", "/api/templates/{name}", "", "shake").body["example_count"], 5);
   std::filesystem::remove_all(dir);

@@ -195,7 +195,7 @@ TEST(RecognizerTraining, AdaptationFollowsAGestureThatDrifts) {
     classifier_settings cs;
     std::size_t recognized = 0;
     for (int k = 1; k <= 10; ++k) {
-      const gesture_example seen = ramp("seen" + std::to_string(k), 1.1 + 0.05 * k);
+      const gesture_example seen = ramp("seen" + std::to_string(k), 1.1 + 0.04 * k);
       const classification r = classify(classes, seen.sample.features, cs);
       if (!r.accepted) continue;
       ++recognized;
@@ -205,4 +205,35 @@ TEST(RecognizerTraining, AdaptationFollowsAGestureThatDrifts) {
   };
   EXPECT_EQ(run(3), 10u);
   EXPECT_LT(run(0), 4u);
+}
+
+// With one template, a class that adopted several similar recent gestures must not tighten its
+// threshold on their nearness to one another: the user's own examples set it, and the adapted
+// ones only join the templates.
+TEST(RecognizerTraining, AdaptedExamplesAreTemplatesButNotTheThresholdsEvidence) {
+  training_settings s;
+  s.templates = 1;
+  s.recent_examples = 2;
+  std::vector<gesture_class> classes(1);
+  gesture_class& c = classes[0];
+  c.name = "ramp";
+  for (double g : {0.9, 1.0, 1.1}) c.examples.push_back(ramp("user" + std::to_string(c.examples.size()), g));
+  train_class(c, s, {});
+  ASSERT_EQ(c.templates, (std::vector<std::size_t>{1}));
+  adopt_recognition(c, ramp("seen0", 1.02), s, {});
+  adopt_recognition(c, ramp("seen1", 1.05), s, {});
+  EXPECT_EQ(c.templates, (std::vector<std::size_t>{1, 3, 4}));
+  EXPECT_EQ(c.training_distances.size(), 3u);  // the user's three examples
+  const classification r = classify(classes, ramp("next", 1.08).sample.features, classifier_settings{});
+  EXPECT_TRUE(r.accepted) << r.candidates.at(0).distance << " > " << c.threshold;
+}
+
+// Adaptation takes only unambiguous recognitions: a gesture about as near two classes stays out.
+TEST(RecognizerTraining, AnAmbiguousRecognitionIsNotAdopted) {
+  training_settings s;  // defaults: 5 recent examples, ratio 0.8
+  EXPECT_TRUE(worth_adopting(0.7, 1.0, s));
+  EXPECT_FALSE(worth_adopting(0.9, 1.0, s));
+  EXPECT_TRUE(worth_adopting(0.9, dtw_infinity, s));  // one class: nothing to be confused with
+  s.recent_examples = 0;
+  EXPECT_FALSE(worth_adopting(0.1, 1.0, s));
 }

@@ -80,9 +80,13 @@ recognizer_stage::recognizer_stage(sdk::host_ref host, const nlohmann::json& par
   } else if (!store_path.empty()) {
     classes_ = load_store(store_path, dims_);
   }
+  // Recent recognitions beyond what the settings keep go (all of them when adaptation is off).
+  bool trimmed = false;
+  for (auto& c : classes_) trimmed = keep_latest_adapted(c, settings_.training.recent_examples) || trimmed;
+  if (trimmed) host.info("dropped recent recognitions beyond training.recent_examples");
   for (auto& c : classes_) train_class(c, settings_.training, settings_.dtw);
   for (const auto& c : classes_) next_example_ += c.examples.size();
-  if (seed)
+  if (seed || trimmed)
     save();
   else if (!store_path.empty())
     file_.text(classes_);  // the examples' text is made now, at start, not at the first edit

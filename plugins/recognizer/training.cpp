@@ -162,14 +162,11 @@ bool worth_adopting(double nearest, double next, const training_settings& settin
   return settings.recent_examples > 0 && (!std::isfinite(next) || nearest <= settings.adoption_ratio * next);
 }
 
-void adopt_recognition(gesture_class& c, gesture_example recognized, const training_settings& settings,
-                       const dtw_settings& dtw) {
-  if (settings.recent_examples == 0) return;
-  recognized.adapted = true;
-  c.examples.push_back(std::move(recognized));
+bool keep_latest_adapted(gesture_class& c, std::size_t keep) {
   auto adapted = static_cast<std::size_t>(std::count_if(c.examples.begin(), c.examples.end(),
                                                         [](const gesture_example& e) { return e.adapted; }));
-  for (auto it = c.examples.begin(); adapted > settings.recent_examples && it != c.examples.end();) {
+  const bool dropping = adapted > keep;
+  for (auto it = c.examples.begin(); adapted > keep && it != c.examples.end();) {
     if (it->adapted) {
       it = c.examples.erase(it);
       --adapted;
@@ -177,6 +174,15 @@ void adopt_recognition(gesture_class& c, gesture_example recognized, const train
       ++it;
     }
   }
+  return dropping;
+}
+
+void adopt_recognition(gesture_class& c, gesture_example recognized, const training_settings& settings,
+                       const dtw_settings& dtw) {
+  if (settings.recent_examples == 0) return;
+  recognized.adapted = true;
+  c.examples.push_back(std::move(recognized));
+  keep_latest_adapted(c, settings.recent_examples);
   train_class(c, settings, dtw);
 }
 

@@ -70,6 +70,10 @@ void train_class(gesture_class& c, const training_settings& settings, const dtw_
 // class lies at `next` (infinity when there is none).
 bool worth_adopting(double nearest, double next, const training_settings& settings);
 
+// Drops c's oldest adapted examples beyond `keep` (a store kept with more than the setting allows,
+// or adaptation turned off); true when it dropped any. Does not retrain.
+bool keep_latest_adapted(gesture_class& c, std::size_t keep);
+
 // Template adaptation: keeps `recognized`, a gesture just recognized as class c, as an example of
 // c marked adapted, drops c's oldest adapted examples beyond settings.recent_examples, and
 // retrains c alone. The user's own examples are never dropped, so a wrong adoption is forgotten

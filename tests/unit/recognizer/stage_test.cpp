@@ -380,10 +380,18 @@ TEST(RecognizerStage, AdaptationKeepsTheLatestRecognitionsInTheStore) {
   int adapted = 0;
   for (const auto& e : shake["examples"]) adapted += e.value("adapted", false) ? 1 : 0;
   EXPECT_EQ(adapted, 2);
-  // Off: the same gesture played into a stage without it changes nothing.
-  live_stage plain(host, R"({"training": {"recent_examples": 0}})");
-  plain.play(synthetic_gesture(1, 1.2, 1.02));
-  EXPECT_EQ(plain.request("GET", "/api/templates/{name}", "", "shake").body["example_count"], 5);
+  // Turned off: the stage starts without the recent recognitions, stores that, and adds none.
+  {
+    test_host off_host(dir);
+    live_stage off(off_host, R"({"training": {"recent_examples": 0}})");
+    off.play(synthetic_gesture(1, 1.2, 1.02));
+    const auto after = off.request("GET", "/api/templates/{name}", "", "shake").body;
+    EXPECT_EQ(after["example_count"], 3);
+    EXPECT_TRUE(after["adapted_examples"].empty());
+  }
+  test_host again_host(dir);
+  live_stage again(again_host, params);
+  EXPECT_EQ(again.request("GET", "/api/templates/{name}", "", "shake").body["example_count"], 3);
   std::filesystem::remove_all(dir);
 }
 

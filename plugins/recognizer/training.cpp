@@ -151,7 +151,11 @@ void train_class(gesture_class& c, const training_settings& settings, const dtw_
   c.templates = adapted;
   for (std::size_t t : select_templates(own_dist, settings.templates)) c.templates.push_back(own[t]);
   std::sort(c.templates.begin(), c.templates.end());
-  c.training_distances = nearest_template_distances(dist, c.templates, own, &c.training_examples);
+  c.training_distances.clear();
+  c.training_examples.clear();
+  // One example of the user's has no spread to learn a threshold from, whatever was adopted since.
+  if (own.size() > 1)
+    c.training_distances = nearest_template_distances(dist, c.templates, own, &c.training_examples);
   if (!c.threshold_fixed) {
     c.threshold = threshold_from_distances(c.training_distances, settings);
     c.threshold_rule = settings.threshold_rule;

@@ -237,3 +237,18 @@ TEST(RecognizerTraining, AnAmbiguousRecognitionIsNotAdopted) {
   s.recent_examples = 0;
   EXPECT_FALSE(worth_adopting(0.1, 1.0, s));
 }
+
+// A class of one user example has no spread to learn a threshold from: adopting a recognition
+// does not give it one (the adapted example is no evidence for it).
+TEST(RecognizerTraining, AClassOfOneExampleKeepsItsThresholdWhenItAdopts) {
+  training_settings s;
+  gesture_class c;
+  c.name = "ramp";
+  c.examples.push_back(ramp("user", 1.0));
+  train_class(c, s, {});
+  EXPECT_EQ(c.threshold, s.single_example_threshold);
+  adopt_recognition(c, ramp("seen", 1.1), s, {});
+  EXPECT_EQ(c.templates.size(), 2u);
+  EXPECT_EQ(c.threshold, s.single_example_threshold);
+  EXPECT_TRUE(c.training_distances.empty());
+}

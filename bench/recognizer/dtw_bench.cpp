@@ -104,8 +104,8 @@ void BM_band_dtw_default_band(benchmark::State& state) {
 }
 
 // One live sample with 10 classes of state.range(0) templates each, during a gesture (early
-// recognition on): 5 is the user's own five examples, 10 those and five adapted ones (template
-// adaptation with every example a template, docs/recognizer.md).
+// recognition on): 1 is the paper's template alone, 6 it and five adapted ones (the defaults), 5
+// every one of the user's five examples, 10 those and five adapted ones (docs/recognizer.md).
 void BM_live_sample_10_classes(benchmark::State& state) {
   const auto per_class = static_cast<int>(state.range(0));
   recognizer_settings s;
@@ -151,5 +151,5 @@ void BM_live_sample_10_classes(benchmark::State& state) {
 BENCHMARK(BM_plain_two_row_full_dtw);
 BENCHMARK(BM_band_dtw_10_percent);
 BENCHMARK(BM_band_dtw_default_band);
-BENCHMARK(BM_live_sample_10_classes)->ArgName("templates_per_class")->Arg(5)->Arg(10);
+BENCHMARK(BM_live_sample_10_classes)->ArgName("templates_per_class")->Arg(1)->Arg(5)->Arg(6)->Arg(10);
 BENCHMARK_MAIN();

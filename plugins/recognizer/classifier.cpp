@@ -10,6 +10,7 @@ classification classify(const std::vector<gesture_class>& classes, const series&
   // The ratio test and template adaptation need the second-nearest class exactly.
   const bool second = settings.rank_second || (settings.null_class && settings.max_ratio < 1.0);
   const std::size_t keep = std::max<std::size_t>(second ? 2 : 1, settings.candidates);
+  out.ranked = keep;
   std::vector<candidate> best(classes.size());
   for (std::size_t c = 0; c < classes.size(); ++c) {
     best[c].class_index = c;
@@ -78,6 +79,7 @@ classification classify(const std::vector<gesture_class>& classes, const series&
     classification retry = classify(classes, query, unguarded, skip_class);
     retry.comparisons += out.comparisons;
     retry.pruned += out.pruned;
+    retry.unguarded = true;
     return retry;
   }
   if (!out.candidates.empty()) {
@@ -86,6 +88,27 @@ classification classify(const std::vector<gesture_class>& classes, const series&
     if (out.accepted && settings.null_class && settings.max_ratio < 1.0 && out.candidates.size() > 1)
       out.accepted = first.distance <= settings.max_ratio * out.candidates[1].distance;
   }
+  return out;
+}
+
+std::optional<classification> reclassify(const classification& full, const classifier_settings& settings,
+                                         long skip_class) {
+  classification out;
+  // Compared without the length guard, which a classification with the null class never does:
+  // every class was refused.
+  if (full.unguarded) return settings.null_class ? std::optional(out) : std::nullopt;
+  // `full` holds its nearest classes in order, exactly, up to the count it ranked; when it holds
+  // fewer, no other class was comparable at all.
+  for (const candidate& c : full.candidates)
+    if (static_cast<long>(c.class_index) != skip_class) out.candidates.push_back(c);
+  const bool complete = full.candidates.size() < full.ranked;
+  const std::size_t needed = settings.null_class && settings.max_ratio < 1.0 ? 2 : 1;
+  if (!complete && out.candidates.size() < needed) return std::nullopt;
+  if (out.candidates.empty()) return settings.null_class ? std::optional(out) : std::nullopt;
+  const candidate& first = out.candidates.front();
+  out.accepted = !settings.null_class || first.distance <= first.threshold;
+  if (out.accepted && settings.null_class && settings.max_ratio < 1.0 && out.candidates.size() > 1)
+    out.accepted = first.distance <= settings.max_ratio * out.candidates[1].distance;
   return out;
 }
 

@@ -3,6 +3,7 @@
 // Pure functions over a const set of classes; thread-safe.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,11 +38,21 @@ struct classification {
   std::vector<candidate> candidates;  // best first; candidates[0] is the nearest class
   std::size_t comparisons = 0;        // full or abandoned DTW runs
   std::size_t pruned = 0;             // templates skipped by a lower bound
+  std::size_t ranked = 0;             // how many nearest classes were ranked exactly
+  bool unguarded = false;             // closed set: every pair failed the length guard, compared anyway
 };
 
 // Classifies `query` against the classes; `skip_class` (an index, or -1) is left out (open-set
 // evaluation).
 classification classify(const std::vector<gesture_class>& classes, const series& query,
                         const classifier_settings& settings, long skip_class = -1);
+
+// What classify(classes, query, settings, skip_class) gives, read off `full`, classify's answer for
+// the same query and classes with no class skipped (its settings may differ in null_class alone),
+// when `full` ranks enough classes to tell; nullopt when it does not. The evaluation asks each
+// recording twice (with and without the null class, or without its own class), and this saves
+// the second search. Candidates beyond those `full` holds are not reported.
+std::optional<classification> reclassify(const classification& full, const classifier_settings& settings,
+                                         long skip_class = -1);
 
 }  // namespace marionette::recognizer

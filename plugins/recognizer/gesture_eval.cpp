@@ -194,13 +194,19 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
         ++confusion[actual][col];
         if (col == nc) ++rejected;
         if (col == actual) ++correct;
+        // The same recording asked again (without its class, or with the null class): read off
+        // the first answer where it ranks enough classes, else searched again.
+        auto again = [&](const classifier_settings& s, long skip) {
+          if (auto known = reclassify(r, s, skip)) return *known;
+          return classify(trained, prep.samples[i].features, s, skip);
+        };
         if (o.open_set) {
           long skip = -1;
           for (std::size_t k = 0; k < class_of_trained.size(); ++k)
             if (class_of_trained[k] == actual) skip = static_cast<long>(k);
           classifier_settings open = settings.classifier;
           open.null_class = true;
-          const classification u = classify(trained, prep.samples[i].features, open, skip);
+          const classification u = again(open, skip);
           ++unknown_tested;
           if (!u.accepted) ++unknown_rejected;
         }
@@ -209,7 +215,7 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
           const classification a = settings.classifier.null_class ? r : [&] {
             classifier_settings live = settings.classifier;
             live.null_class = true;
-            return classify(trained, prep.samples[i].features, live);
+            return again(live, -1);
           }();
           if (a.accepted && !a.candidates.empty() &&
               worth_adopting(a.candidates[0].distance,

@@ -252,3 +252,46 @@ TEST(RecognizerTraining, AClassOfOneExampleKeepsItsThresholdWhenItAdopts) {
   EXPECT_EQ(c.threshold, s.single_example_threshold);
   EXPECT_TRUE(c.training_distances.empty());
 }
+
+// The evaluation reads a recording's second answer (without its own class, or with the null
+// class) off its first; wherever it can, that is the answer a second search gives.
+TEST(RecognizerTraining, ReclassifyGivesWhatASecondSearchGives) {
+  std::vector<gesture_class> classes(4);
+  for (int c = 0; c < 4; ++c) {
+    classes[c].name = std::string("c").append(std::to_string(c));
+    for (int e = 0; e < 3; ++e)
+      classes[c].examples.push_back(ramp(std::to_string(e), 1.0 + c * 0.6 + e * 0.1, 15 + e * 3));
+    train_class(classes[c], training_settings{}, {});
+  }
+  int read_off = 0;
+  for (double g : {0.5, 1.3, 1.9, 2.6, 4.0})
+    for (std::size_t n : {std::size_t{8}, std::size_t{18}, std::size_t{60}}) {  // 60: beyond the length guard
+      const auto q = ramp("q", g, n).sample.features;
+      for (bool first_null : {false, true})
+        for (std::size_t kept : {std::size_t{1}, std::size_t{3}}) {
+          classifier_settings first;
+          first.null_class = first_null;
+          first.candidates = kept;
+          const classification full = classify(classes, q, first);
+          for (double ratio : {1.0, 0.8})
+            for (long skip = -1; skip < 4; ++skip) {
+              classifier_settings s = first;
+              s.null_class = true;
+              s.max_ratio = ratio;
+              const auto known = reclassify(full, s, skip);
+              if (!known) continue;
+              ++read_off;
+              const classification searched = classify(classes, q, s, skip);
+              ASSERT_EQ(known->accepted, searched.accepted) << g << " " << n << " skip " << skip;
+              if (searched.candidates.empty()) {
+                EXPECT_TRUE(known->candidates.empty());
+                continue;
+              }
+              ASSERT_FALSE(known->candidates.empty());
+              EXPECT_EQ(known->candidates[0].class_index, searched.candidates[0].class_index);
+              EXPECT_DOUBLE_EQ(known->candidates[0].distance, searched.candidates[0].distance);
+            }
+        }
+    }
+  EXPECT_GT(read_off, 400) << read_off;  // most of the 600 (540 when written)
+}

@@ -94,8 +94,9 @@ export class authoring {
     return this.refresh_templates();
   }
 
-  // A row under a template listing its examples: which one is the template, and each other
-  // example's distance to it against the class's threshold (what the recognizer learned).
+  // A row under a template listing its examples: which are templates, and each of the user's own
+  // examples' distance to its nearest other template against the class's threshold (what the
+  // recognizer learned).
   examples_row_(t) {
     const tr = document.createElement('tr');
     tr.className = 'examples';
@@ -136,7 +137,7 @@ export class authoring {
     }
     const rule = document.createElement('p');
     rule.className = 'hint';
-    rule.textContent = `threshold ${Number.isFinite(t.threshold) ? t.threshold.toFixed(2) : '–'} (rule: ${t.threshold_rule}); bars: each example's distance to the nearest template`;
+    rule.textContent = `threshold ${Number.isFinite(t.threshold) ? t.threshold.toFixed(2) : '–'} (rule: ${t.threshold_rule}); bars: each own example's distance to its nearest other template`;
     td.append(list, rule);
     tr.append(td);
     return tr;

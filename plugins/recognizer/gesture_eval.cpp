@@ -217,10 +217,7 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
             live.null_class = true;
             return again(live, -1);
           }();
-          if (a.accepted && !a.candidates.empty() &&
-              worth_adopting(a.candidates[0].distance,
-                             a.candidates.size() > 1 ? a.candidates[1].distance : dtw_infinity,
-                             settings.training)) {
+          if (a.accepted && worth_adopting(a.candidates, settings.training)) {
             adopt_recognition(trained[a.candidates.front().class_index],
                               {fmt::format("a{}", i), prep.samples[i]}, settings.training, settings.dtw);
             ++adopted;

@@ -399,8 +399,7 @@ mar_status recognizer_stage::process(const mar_message& m) {
     }
     emit(r);
     if (r.kind == MAR_GESTURE_RECOGNIZED && r.sample && !recorded &&
-        worth_adopting(r.distance, r.candidates.size() > 1 ? r.candidates[1].distance : dtw_infinity,
-                       settings_.training))
+        worth_adopting(r.candidates, settings_.training))
       adopt(r);
   }
   return MAR_OK;

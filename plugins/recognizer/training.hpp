@@ -69,6 +69,13 @@ void train_class(gesture_class& c, const training_settings& settings, const dtw_
 // Whether template adaptation takes a recognition at `nearest` (its class's distance) when the next
 // class lies at `next` (infinity when there is none).
 bool worth_adopting(double nearest, double next, const training_settings& settings);
+// The same for a recognition's ranked classes, nearest first (anything with a `distance`).
+template <class Ranked>
+bool worth_adopting(const Ranked& candidates, const training_settings& settings) {
+  return !candidates.empty() &&
+         worth_adopting(candidates[0].distance, candidates.size() > 1 ? candidates[1].distance : dtw_infinity,
+                        settings);
+}
 
 // Drops c's oldest adapted examples beyond `keep` (a store kept with more than the setting allows,
 // or adaptation turned off); true when it dropped any. Does not retrain.

@@ -9,6 +9,7 @@ add_library(marionette_server STATIC
   http/types.cpp
   http/fault_log.cpp
   http/static_files.cpp
+  http/access_policy.cpp
   http/server.cpp
   ws/encode.cpp
   ws/control_message.cpp

@@ -21,22 +21,39 @@
 
 namespace marionette::sdk {
 
+// A file could not be written, flushed, renamed or removed. what() names the whole path (for the
+// log); public_message() only the file's name and the system's reason, which is what a REST
+// client may be told (a path tells a web page about the user's machine).
+class storage_error : public std::runtime_error {
+ public:
+  storage_error(const std::string& operation, const std::filesystem::path& file, int error_number)
+      : std::runtime_error(operation + " " + file.string() + ": " + std::strerror(error_number)),
+        public_(file.filename().string() + ": " + std::strerror(error_number)) {}
+  const std::string& public_message() const noexcept { return public_; }
+
+ private:
+  std::string public_;
+};
+
 namespace detail {
 inline void fsync_path(const std::filesystem::path& path, int flags) {
   const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
-  if (fd < 0) throw std::runtime_error("open " + path.string() + ": " + std::strerror(errno));
+  if (fd < 0) throw storage_error("open", path, errno);
   const int rc = ::fsync(fd);
+  const int saved = errno;
   ::close(fd);
-  if (rc != 0) throw std::runtime_error("fsync " + path.string() + ": " + std::strerror(errno));
+  if (rc != 0) throw storage_error("fsync", path, saved);
 }
 }  // namespace detail
 
-// Replaces `path` with `content` atomically; throws std::runtime_error naming the file on failure
+// Replaces `path` with `content` atomically; throws storage_error naming the file on failure
 // (the old content is then untouched).
 inline void write_file_atomically(const std::filesystem::path& path, std::string_view content) {
   static std::atomic<unsigned> counter{0};
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-  std::filesystem::create_directories(dir);
+  std::error_code made;
+  std::filesystem::create_directories(dir, made);
+  if (made) throw storage_error("create the folder of", path, made.value());
   // .<name>.tmp.<pid>.<n>, appended piece by piece: gcc 12 warns falsely (-Wrestrict) about
   // "." + std::string once inlined here.
   std::string name = ".";
@@ -47,7 +64,7 @@ inline void write_file_atomically(const std::filesystem::path& path, std::string
   name += std::to_string(counter.fetch_add(1));
   const std::filesystem::path tmp = dir / name;
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("create " + tmp.string() + ": " + std::strerror(errno));
+  if (fd < 0) throw storage_error("create", tmp, errno);
   const char* data = content.data();
   size_t left = content.size();
   while (left > 0) {
@@ -57,20 +74,22 @@ inline void write_file_atomically(const std::filesystem::path& path, std::string
       const int saved = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      throw std::runtime_error("write " + tmp.string() + ": " + std::strerror(saved));
+      throw storage_error("write", tmp, saved);
     }
     data += n;
     left -= static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int saved = errno;
+  // The descriptor is closed whether or not the flush worked (a failed fsync leaked it before).
+  const int synced = ::fsync(fd) == 0 ? 0 : errno;
+  const int closed = ::close(fd) == 0 ? 0 : errno;
+  if (synced != 0 || closed != 0) {
     ::unlink(tmp.c_str());
-    throw std::runtime_error("flush " + tmp.string() + ": " + std::strerror(saved));
+    throw storage_error("flush", tmp, synced != 0 ? synced : closed);
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int saved = errno;
     ::unlink(tmp.c_str());
-    throw std::runtime_error("rename to " + path.string() + ": " + std::strerror(saved));
+    throw storage_error("rename to", path, saved);
   }
   detail::fsync_path(dir, O_RDONLY | O_DIRECTORY);
 }
@@ -79,7 +98,7 @@ inline void write_file_atomically(const std::filesystem::path& path, std::string
 inline void remove_file_durably(const std::filesystem::path& path) {
   std::error_code ec;
   std::filesystem::remove(path, ec);
-  if (ec) throw std::runtime_error("remove " + path.string() + ": " + ec.message());
+  if (ec) throw storage_error("remove", path, ec.value());
   detail::fsync_path(path.has_parent_path() ? path.parent_path() : ".", O_RDONLY | O_DIRECTORY);
 }
 

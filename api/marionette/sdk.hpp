@@ -20,6 +20,8 @@
 #pragma once
 
 #include <marionette/plugin.h>
+#include <marionette/atomic_file.hpp>
+#include <marionette/json_limits.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -28,6 +30,7 @@
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -142,13 +145,25 @@ struct http_request {
       if (key == name) return value;
     return {};
   }
-  // The body as JSON; a parse failure is a 400 with the parser's reason.
+  // The body as JSON, nested at most json_max_depth deep; a parse failure is a 400 with the
+  // parser's reason (bytes it quotes that are not printable ASCII become '?').
   nlohmann::json json() const {
     try {
-      return nlohmann::json::parse(body);
-    } catch (const nlohmann::json::parse_error& e) {
-      throw http_error(400, "invalid JSON", e.what());
+      return parse_json(body);
+    } catch (const json_too_deep& e) {
+      throw http_error(400, "JSON nested too deeply", e.what());
+    } catch (const nlohmann::json::exception& e) {  // parse_error; out_of_range for 1e400
+      std::string why = e.what();
+      for (char& c : why)
+        if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
+      throw http_error(400, "invalid JSON", why);
     }
+  }
+  // json(), which must be an object.
+  nlohmann::json json_object() const {
+    nlohmann::json value = json();
+    if (!value.is_object()) throw http_error(400, "body must be a JSON object");
+    return value;
   }
 };
 
@@ -174,9 +189,15 @@ class rest_service {
  public:
   using handler = std::function<http_response(const http_request&)>;
 
-  // `consumes`: the media type a request body must have ("" = any); others get a 415.
-  void add(std::string method, std::string pattern, bool mutating, handler fn, std::string consumes = "") {
-    entries_.push_back({std::move(method), std::move(pattern), mutating, std::move(fn), std::move(consumes)});
+  // `consumes`: the media type a request body must have ("" = any); others get a 415 from the
+  // host. By default POST, PUT and PATCH bodies are JSON ("application/json"), other methods'
+  // any: a route that takes another body (BVH text, say) says so.
+  void add(std::string method, std::string pattern, bool mutating, handler fn,
+           std::optional<std::string> consumes = std::nullopt) {
+    if (!consumes)
+      consumes = method == "POST" || method == "PUT" || method == "PATCH" ? "application/json" : "";
+    entries_.push_back(
+        {std::move(method), std::move(pattern), mutating, std::move(fn), std::move(*consumes)});
     routes_.clear();
     for (const auto& e : entries_)
       routes_.push_back({e.method.c_str(), e.pattern.c_str(), e.mutating ? 1 : 0, e.consumes.c_str()});
@@ -190,8 +211,9 @@ class rest_service {
     return &extension_;
   }
 
-  // Runs the handler of route; never throws.
-  http_response dispatch(uint32_t route, const mar_http_request& raw) const noexcept {
+  // Runs the handler of route; never throws. A failure that is not the client's is logged in
+  // full through `host` and answered without the details a web page should not learn (paths).
+  http_response dispatch(uint32_t route, const mar_http_request& raw, const host_ref& host) const noexcept {
     try {
       if (route >= entries_.size()) return http_response::error(404, "no such route");
       http_request request{raw.method, raw.target, {raw.body, raw.body_size}, raw.content_type, {}};
@@ -200,10 +222,15 @@ class rest_service {
       return entries_[route].fn(request);
     } catch (const http_error& e) {
       return http_response::error(e.status(), e.error_text(), e.detail());
+    } catch (const storage_error& e) {
+      log_failure(host, raw, e.what());
+      return http_response::error(500, "cannot save", e.public_message());
     } catch (const std::exception& e) {
-      return http_response::error(500, "internal error", e.what());
+      log_failure(host, raw, e.what());
+      return http_response::error(500, "internal error", "the daemon's log has the details");
     } catch (...) {
-      return http_response::error(500, "internal error", "unknown exception");
+      log_failure(host, raw, "unknown exception");
+      return http_response::error(500, "internal error", "the daemon's log has the details");
     }
   }
 
@@ -214,6 +241,18 @@ class rest_service {
     handler fn;
     std::string consumes;
   };
+  static void log_failure(const host_ref& host, const mar_http_request& raw, const char* what) noexcept {
+    try {
+      std::string line = raw.method;
+      line += ' ';
+      line += raw.target;
+      line += ": ";
+      line += what;
+      host.error(line);
+    } catch (...) {
+    }
+  }
+
   std::vector<entry> entries_;
   std::vector<mar_rest_route> routes_;
   mar_rest_extension extension_{};
@@ -271,7 +310,8 @@ mar_status guarded(mar_error* error, Fn&& fn) noexcept {
 
 inline void rest_handle(mar_stage* s, uint32_t route, const mar_http_request* request,
                         const mar_http_responder* responder) {
-  http_response r = box_of(s)->object->rest().dispatch(route, *request);
+  stage& object = *box_of(s)->object;
+  http_response r = object.rest().dispatch(route, *request, object.host());
   responder->respond(responder->context, r.status, r.content_type.c_str(), r.body.data(), r.body.size());
 }
 

@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include <marionette/json_limits.hpp>
+
 #include "config/json_schema.hpp"
 
 namespace marionette::config {
@@ -25,6 +27,10 @@ const char* const schema_text = R"json({
         "bind": {"type": "string", "minLength": 1, "default": "127.0.0.1"},
         "port": {"type": "integer", "minimum": 0, "maximum": 65535, "default": 8080},
         "api_token": {"type": ["string", "null"], "minLength": 8, "default": null},
+        "allowed_hosts": {"type": "array", "default": [],
+                          "items": {"type": "string", "pattern": "^[A-Za-z0-9._-]{1,253}$"}},
+        "allowed_origins": {"type": "array", "default": [],
+                            "items": {"type": "string", "pattern": "^[a-z][a-z0-9+.-]*://[^/?#@ ]+/?$"}},
         "data_dir": {"type": "string", "minLength": 1, "default": "var"},
         "web_root": {"type": "string", "minLength": 1, "default": "web"},
         "threads": {"type": "integer", "minimum": 1, "maximum": 64, "default": 2},
@@ -34,6 +40,7 @@ const char* const schema_text = R"json({
         "read_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 15},
         "keep_alive_timeout": {"type": "number", "exclusiveMinimum": 0, "default": 60},
         "max_requests_per_connection": {"type": "integer", "minimum": 1, "default": 1000},
+        "max_queued_requests": {"type": "integer", "minimum": 1, "maximum": 65536, "default": 64},
         "websocket": {
           "type": "object", "additionalProperties": false, "default": {},
           "properties": {
@@ -114,6 +121,8 @@ daemon_config parse(const json& document, const std::filesystem::path& file) {
   cfg.server.bind = s["bind"].get<std::string>();
   cfg.server.port = s["port"].get<uint16_t>();
   if (s["api_token"].is_string()) cfg.server.api_token = s["api_token"].get<std::string>();
+  for (const auto& h : s["allowed_hosts"]) cfg.server.allowed_hosts.push_back(h.get<std::string>());
+  for (const auto& o : s["allowed_origins"]) cfg.server.allowed_origins.push_back(o.get<std::string>());
   cfg.server.data_dir = s["data_dir"].get<std::string>();
   cfg.server.web_root = s["web_root"].get<std::string>();
   cfg.server.threads = s["threads"].get<uint32_t>();
@@ -123,6 +132,7 @@ daemon_config parse(const json& document, const std::filesystem::path& file) {
   cfg.server.read_timeout = s["read_timeout"].get<double>();
   cfg.server.keep_alive_timeout = s["keep_alive_timeout"].get<double>();
   cfg.server.max_requests_per_connection = s["max_requests_per_connection"].get<uint32_t>();
+  cfg.server.max_queued_requests = s["max_queued_requests"].get<uint32_t>();
   const json& ws = s["websocket"];
   cfg.server.websocket.read_message_max = ws["read_message_max"].get<uint32_t>();
   cfg.server.websocket.stall_timeout = ws["stall_timeout"].get<double>();
@@ -165,7 +175,9 @@ daemon_config load(const std::filesystem::path& file) {
   text << in.rdbuf();
   json doc;
   try {
-    doc = json::parse(text.str());
+    doc = sdk::parse_json(text.str());
+  } catch (const sdk::json_too_deep& e) {
+    throw config_error(fmt::format("{}: {}", file.string(), e.what()));
   } catch (const json::parse_error& e) {
     // nlohmann reports a byte offset; turn it into a line number for humans.
     const std::string s = text.str();

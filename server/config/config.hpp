@@ -33,7 +33,9 @@ struct websocket_settings {
 struct server_settings {
   std::string bind = "127.0.0.1";
   uint16_t port = 8080;
-  std::optional<std::string> api_token;  // mutating requests need "Authorization: Bearer <token>"
+  std::optional<std::string> api_token;      // mutating requests and /ws need it ("Authorization: Bearer")
+  std::vector<std::string> allowed_hosts;    // Host names accepted besides IP addresses and localhost
+  std::vector<std::string> allowed_origins;  // Origins accepted besides loopback ones and the daemon's own
   std::filesystem::path data_dir = "var";
   std::filesystem::path web_root = "web";
   uint32_t threads = 2;                   // network I/O threads
@@ -43,6 +45,7 @@ struct server_settings {
   double read_timeout = 15.0;             // s to receive a whole request (slow clients closed)
   double keep_alive_timeout = 60.0;       // s an idle keep-alive connection is kept
   uint32_t max_requests_per_connection = 1000;
+  uint32_t max_queued_requests = 64;  // REST requests waiting for a pipeline's thread (503 beyond)
   websocket_settings websocket;
 };
 

@@ -1,6 +1,7 @@
 #include "config/json_schema.hpp"
 
 #include <fmt/format.h>
+#include <marionette/json_limits.hpp>
 
 #include <cmath>
 #include <regex>
@@ -78,13 +79,13 @@ std::optional<schema_error> fail(const std::string& path, std::string message) {
 std::optional<schema_error> validate_number(const json& schema, const json& value, const std::string& path) {
   const double v = value.get<double>();
   if (auto it = schema.find("minimum"); it != schema.end() && v < it->get<double>())
-    return fail(path, fmt::format("must be >= {}, got {}", it->dump(), value.dump()));
+    return fail(path, fmt::format("must be >= {}, got {}", it->dump(), sdk::describe_json(value)));
   if (auto it = schema.find("maximum"); it != schema.end() && v > it->get<double>())
-    return fail(path, fmt::format("must be <= {}, got {}", it->dump(), value.dump()));
+    return fail(path, fmt::format("must be <= {}, got {}", it->dump(), sdk::describe_json(value)));
   if (auto it = schema.find("exclusiveMinimum"); it != schema.end() && v <= it->get<double>())
-    return fail(path, fmt::format("must be > {}, got {}", it->dump(), value.dump()));
+    return fail(path, fmt::format("must be > {}, got {}", it->dump(), sdk::describe_json(value)));
   if (auto it = schema.find("exclusiveMaximum"); it != schema.end() && v >= it->get<double>())
-    return fail(path, fmt::format("must be < {}, got {}", it->dump(), value.dump()));
+    return fail(path, fmt::format("must be < {}, got {}", it->dump(), sdk::describe_json(value)));
   return std::nullopt;
 }
 
@@ -97,7 +98,8 @@ std::optional<schema_error> validate_string(const json& schema, const json& valu
   if (auto it = schema.find("pattern"); it != schema.end()) {
     const std::regex re(it->get<std::string>(), std::regex::ECMAScript);
     if (!std::regex_search(s, re))
-      return fail(path, fmt::format("{} does not match the pattern {}", value.dump(), it->dump()));
+      return fail(path,
+                  fmt::format("{} does not match the pattern {}", sdk::describe_json(value), it->dump()));
   }
   return std::nullopt;
 }
@@ -200,14 +202,14 @@ std::optional<schema_error> validate(const json& schema, json& value, const std:
     if (!ok) return fail(path, fmt::format("expected {}, got {}", expected_types(*it), type_name(value)));
   }
   if (auto it = schema.find("const"); it != schema.end() && value != *it)
-    return fail(path, fmt::format("must be {}, got {}", it->dump(), value.dump()));
+    return fail(path, fmt::format("must be {}, got {}", it->dump(), sdk::describe_json(value)));
   if (auto it = schema.find("enum"); it != schema.end()) {
     bool found = false;
     for (const auto& allowed : *it) found = found || allowed == value;
     if (!found) {
       std::string list;
       for (const auto& allowed : *it) list += (list.empty() ? "" : ", ") + allowed.dump();
-      return fail(path, fmt::format("must be one of {}, got {}", list, value.dump()));
+      return fail(path, fmt::format("must be one of {}, got {}", list, sdk::describe_json(value)));
     }
   }
   if (value.is_number()) return validate_number(schema, value, path);

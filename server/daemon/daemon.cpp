@@ -4,11 +4,15 @@
 #include <spdlog/spdlog.h>
 
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/address.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <future>
 #include <iostream>
+#include <map>
+#include <optional>
 #include <thread>
 
 #include "config/config.hpp"
@@ -40,6 +44,7 @@ struct daemon_state {
   registry::registry reg;
   std::vector<std::unique_ptr<ws::hub>> hubs;
   std::vector<std::unique_ptr<pipeline::pipeline>> pipelines;
+  std::map<std::string, std::shared_ptr<rest_queue>> rest_queues;  // by pipeline name
   std::unique_ptr<asio::io_context> ioc;
   std::unique_ptr<http::server> server;
   std::vector<std::thread> threads;
@@ -83,10 +88,12 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
       pipelines.push_back({{"name", p->name()}, {"running", p->running()}});
       all_running = all_running && p->running();
     }
-    respond(http::json_response(beast_http::status::ok, {{"status", all_running ? "ok" : "degraded"},
-                                                         {"version", MARIONETTE_VERSION},
-                                                         {"uptime_s", monotonic_now() - d.started},
-                                                         {"pipelines", std::move(pipelines)}}));
+    respond(http::json_response(beast_http::status::ok,
+                                {{"status", all_running ? "ok" : "degraded"},
+                                 {"version", MARIONETTE_VERSION},
+                                 {"uptime_s", monotonic_now() - d.started},
+                                 {"pipelines", std::move(pipelines)},
+                                 {"auth", {{"token_required", d.cfg.server.api_token.has_value()}}}}));
   });
   routes.add("GET", "/api/plugins", false, "", [&d](const http::request_context&, http::responder respond) {
     json body = d.reg.to_json();
@@ -105,6 +112,11 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
                              {"frames_sent", s.frames_sent},     {"poses_replaced", s.poses_replaced},
                              {"queue_dropped", s.queue_dropped}, {"stalled_closed", s.stalled_closed}};
         }
+        if (auto it = d.rest_queues.find(name); it != d.rest_queues.end())
+          body["rest_queue"] = {{"pending", it->second->pending()},
+                                {"limit", it->second->limit()},
+                                {"refused", it->second->refused()},
+                                {"abandoned", it->second->abandoned_total()}};
         json names = json::array();
         for (const auto& q : d.pipelines) names.push_back(q->name());
         body["pipelines"] = std::move(names);
@@ -114,7 +126,8 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
     http::response r{beast_http::status::ok, 11};
     r.set(beast_http::field::content_type, "text/plain; version=0.0.4; charset=utf-8");
     r.set(beast_http::field::cache_control, "no-store");
-    r.body() = render_metrics(d.reg, d.pipelines, d.hubs, d.server->stats(), monotonic_now() - d.started);
+    r.body() = render_metrics(d.reg, d.pipelines, d.rest_queues, d.hubs, d.server->stats(),
+                              monotonic_now() - d.started);
     r.prepare_payload();
     respond(std::move(r));
   });
@@ -146,6 +159,19 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
   }
 }
 
+// Why the daemon must not start as configured: bound where the network reaches it, with no token
+// to keep the network out (Redis's protected mode). nullopt when it may.
+std::optional<std::string> unprotected_bind(const config::daemon_config& cfg) {
+  boost::system::error_code ec;
+  const auto address = asio::ip::make_address(cfg.server.bind, ec);
+  if (ec || address.is_loopback() || cfg.server.api_token) return std::nullopt;  // a bad address fails later
+  return fmt::format(
+      "{}: server.bind: {} is reachable from the network, and server.api_token is not set, so anyone "
+      "there could change templates and read the stream. Set server.api_token to a secret of 8 or more "
+      "characters (for example the output of `head -c 16 /dev/urandom | xxd -p`), or bind to 127.0.0.1",
+      cfg.file.string(), cfg.server.bind);
+}
+
 // The address to print for people: a wildcard bind is reachable as localhost.
 std::string display_host(const std::string& bind) {
   if (bind == "0.0.0.0" || bind == "::") return "localhost";
@@ -156,6 +182,9 @@ std::string display_host(const std::string& bind) {
 }  // namespace
 
 int serve(const serve_options& options) {
+  // A file over the size limit (ulimit -f) is a failed write that the stage reports and rolls
+  // back, not a reason for the kernel to kill the daemon.
+  std::signal(SIGXFSZ, SIG_IGN);
   daemon_state d;
   try {
     d.cfg = config::load(options.config);
@@ -168,6 +197,11 @@ int serve(const serve_options& options) {
   if (options.bind) d.cfg.server.bind = *options.bind;
   if (options.data_dir) d.cfg.server.data_dir = *options.data_dir;
   d.cfg.plugin_dirs.insert(d.cfg.plugin_dirs.begin(), options.plugin_dirs.begin(), options.plugin_dirs.end());
+  if (auto why = unprotected_bind(d.cfg)) {
+    spdlog::error("{}", *why);
+    std::fprintf(stderr, "marionette: %s\n", why->c_str());
+    return 2;
+  }
 
   std::error_code ec;
   std::filesystem::create_directories(d.cfg.server.data_dir, ec);
@@ -197,7 +231,11 @@ int serve(const serve_options& options) {
   }
 
   http::route_table routes;
-  for (auto& p : d.pipelines) add_stage_routes(*p, routes);
+  for (auto& p : d.pipelines) {
+    auto queue = std::make_shared<rest_queue>(d.cfg.server.max_queued_requests);
+    d.rest_queues[p->name()] = queue;
+    add_stage_routes(*p, routes, queue);
+  }
   add_builtin_routes(d, routes);
 
   std::map<std::string, ws::hub*> hub_map;

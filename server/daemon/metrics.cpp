@@ -59,6 +59,7 @@ class exposition {
 
 std::string render_metrics(const registry::registry& reg,
                            const std::vector<std::unique_ptr<pipeline::pipeline>>& pipelines,
+                           const std::map<std::string, std::shared_ptr<rest_queue>>& rest,
                            const std::vector<std::unique_ptr<ws::hub>>& hubs, const http::server_stats& http,
                            double uptime_s) {
   exposition e;
@@ -99,6 +100,16 @@ std::string render_metrics(const registry::registry& reg,
           p->queue_pending());
     e.add("marionette_pipeline_queue_dropped_total", "counter", "Messages dropped on a full pipeline queue.",
           labels, static_cast<double>(p->queue_dropped()));
+    if (auto it = rest.find(p->name()); it != rest.end()) {
+      const rest_queue& q = *it->second;
+      e.add("marionette_rest_queue_pending", "gauge", "REST requests waiting for the pipeline's thread.",
+            labels, q.pending());
+      e.add("marionette_rest_queue_refused_total", "counter", "REST requests answered 503 on a full queue.",
+            labels, static_cast<double>(q.refused()));
+      e.add("marionette_rest_queue_abandoned_total", "counter",
+            "Queued REST requests skipped because their client had gone.", labels,
+            static_cast<double>(q.abandoned_total()));
+    }
   }
 
   for (const auto& h : hubs) {
@@ -132,6 +143,11 @@ std::string render_metrics(const registry::registry& reg,
         static_cast<double>(http.accepted));
   e.add("marionette_http_refused_total", "counter", "Connections refused over the connection cap.", "",
         static_cast<double>(http.refused_over_cap));
+  e.add("marionette_http_connection_cap", "gauge",
+        "Connections served at once: server.max_connections, lowered to fit the descriptor limit.", "",
+        static_cast<double>(http.connection_cap));
+  e.add("marionette_http_accept_errors_total", "counter", "Failed accepts (such as out of descriptors).", "",
+        static_cast<double>(http.accept_errors));
   e.add("marionette_http_requests_total", "counter", "HTTP requests read.", "",
         static_cast<double>(http.requests));
   const std::pair<const char*, uint64_t> classes[] = {{"2xx", http.responses_2xx},

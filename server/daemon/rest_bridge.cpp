@@ -1,5 +1,6 @@
 #include "daemon/rest_bridge.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 namespace marionette::daemon {
@@ -22,6 +23,34 @@ void respond_thunk(void* context, int status, const char* content_type, const ch
   a.status = status;
   a.content_type = content_type ? content_type : "application/json";
   a.body.assign(body ? body : "", body ? size : 0);
+}
+
+// Hands the request to the stage ([pipeline-thread]) and turns its answer into a response.
+http::response handle_on_pipeline_thread(pipeline::stage_slot& slot, const mar_rest_extension& ext,
+                                         uint32_t route, const http::request_context& ctx) {
+  const http::request& req = *ctx.req;
+  std::vector<const char*> names, values;
+  for (const auto& [k, v] : ctx.params) {
+    names.push_back(k.c_str());
+    values.push_back(v.c_str());
+  }
+  const std::string method(req.method_string()), target(req.target());
+  const std::string content_type(req[beast_http::field::content_type]);
+  mar_http_request r{method.c_str(),    target.c_str(),       req.body().data(),
+                     req.body().size(), content_type.c_str(), static_cast<uint32_t>(names.size()),
+                     names.data(),      values.data()};
+  answer a;
+  mar_http_responder responder{&a, &respond_thunk};
+  if (slot.stage) ext.handle(slot.stage, route, &r, &responder);
+  if (!a.given)
+    return http::error_response(beast_http::status::internal_server_error, "the stage gave no answer",
+                                slot.config.id);
+  http::response res{static_cast<beast_http::status>(a.status), 11};
+  res.set(beast_http::field::content_type, a.content_type);
+  res.set(beast_http::field::cache_control, "no-store");
+  res.body() = std::move(a.body);
+  res.prepare_payload();
+  return res;
 }
 
 bool route_exists(const http::route_table& routes, const std::string& method, const std::string& pattern) {
@@ -48,7 +77,16 @@ void add_route_listing(http::route_table& routes) {
   });
 }
 
-void add_stage_routes(pipeline::pipeline& p, http::route_table& routes) {
+bool rest_queue::enter() {
+  if (pending_.fetch_add(1) >= limit_) {
+    pending_.fetch_sub(1);
+    refused_.fetch_add(1);
+    return false;
+  }
+  return true;
+}
+
+void add_stage_routes(pipeline::pipeline& p, http::route_table& routes, std::shared_ptr<rest_queue> queue) {
   add_route_listing(routes);
   for (const auto& owned : p.stages()) {
     pipeline::stage_slot* slot = owned.get();
@@ -66,38 +104,25 @@ void add_stage_routes(pipeline::pipeline& p, http::route_table& routes) {
       }
       pipeline::pipeline* pl = &p;
       routes.add(route.method, route.pattern, route.mutating != 0, route.consumes ? route.consumes : "",
-                 [pl, slot, ext, i](const http::request_context& ctx, http::responder respond) {
-                   const bool queued = pl->post([slot, ext, i, ctx, respond] {
-                     const http::request& req = *ctx.req;
-                     std::vector<const char*> names, values;
-                     for (const auto& [k, v] : ctx.params) {
-                       names.push_back(k.c_str());
-                       values.push_back(v.c_str());
-                     }
-                     const std::string method(req.method_string()), target(req.target());
-                     const std::string content_type(req[beast_http::field::content_type]);
-                     mar_http_request r{method.c_str(),       target.c_str(),
-                                        req.body().data(),    req.body().size(),
-                                        content_type.c_str(), static_cast<uint32_t>(names.size()),
-                                        names.data(),         values.data()};
-                     answer a;
-                     mar_http_responder responder{&a, &respond_thunk};
-                     if (slot->stage) ext->handle(slot->stage, i, &r, &responder);
-                     if (!a.given) {
-                       respond(http::error_response(beast_http::status::internal_server_error,
-                                                    "the stage gave no answer", slot->config.id));
-                       return;
-                     }
-                     http::response res{static_cast<beast_http::status>(a.status), 11};
-                     res.set(beast_http::field::content_type, a.content_type);
-                     res.set(beast_http::field::cache_control, "no-store");
-                     res.body() = std::move(a.body);
-                     res.prepare_payload();
-                     respond(std::move(res));
+                 [pl, slot, ext, i, queue](const http::request_context& ctx, http::responder respond) {
+                   if (!queue->enter()) {
+                     auto r = http::error_response(beast_http::status::service_unavailable, "busy",
+                                                   fmt::format("{} requests are waiting for the pipeline; "
+                                                               "try again shortly",
+                                                               queue->limit()));
+                     r.set(beast_http::field::retry_after, "1");
+                     return respond(std::move(r));
+                   }
+                   const bool queued = pl->post([slot, ext, i, ctx, respond, queue] {
+                     queue->leave();
+                     if (ctx.gone()) return queue->abandoned();  // nobody would read the answer
+                     respond(handle_on_pipeline_thread(*slot, *ext, i, ctx));
                    });
-                   if (!queued)
+                   if (!queued) {
+                     queue->leave();
                      respond(http::error_response(beast_http::status::service_unavailable,
                                                   "pipeline not running", pl->name()));
+                   }
                  });
     }
   }

@@ -3,13 +3,20 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <sys/resource.h>
+#include <sys/socket.h>
+#include <marionette/json_limits.hpp>
+
+#include <algorithm>
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/websocket.hpp>
+#include <cerrno>
 #include <chrono>
 #include <optional>
 
+#include "http/access_policy.hpp"
 #include "http/fault_log.hpp"
 #include "ws/hub.hpp"
 #include "ws/session.hpp"
@@ -23,17 +30,25 @@ using beast_http::status;
 
 struct server::shared {
   config::server_settings settings;
+  access_rules rules;
+  uint32_t connection_cap = 0;  // settings.max_connections, or less to fit the descriptor limit
   const route_table* routes = nullptr;
   static_files files;
   std::map<std::string, ws::hub*> hubs;
   std::string default_hub;
   std::atomic<uint64_t> connections{0}, accepted{0}, refused{0}, requests{0}, timeouts{0}, bad_requests{0};
+  std::atomic<uint64_t> accept_errors{0};
   std::atomic<uint64_t> by_class[6] = {};
   std::atomic<uint64_t> faults[request_fault_kinds] = {};
   fault_log fault_logs[request_fault_kinds];
+  fault_log accept_log;
   std::atomic<bool> stopping{false};
 
-  explicit shared(config::server_settings s) : settings(std::move(s)), files(settings.web_root) {}
+  explicit shared(config::server_settings s)
+      : settings(std::move(s)),
+        rules{settings.allowed_hosts, settings.allowed_origins},
+        connection_cap(settings.max_connections),
+        files(settings.web_root) {}
 
   // Counts a refused request of `peer` and logs it (rate-limited per kind).
   void faulted(request_fault f, const std::string& peer, std::string_view detail) {
@@ -65,6 +80,16 @@ std::string_view to_string(request_fault f) {
       return "body_too_large";
     case request_fault::malformed:
       return "malformed";
+    case request_fault::foreign_host:
+      return "foreign_host";
+    case request_fault::foreign_origin:
+      return "foreign_origin";
+    case request_fault::unauthorized:
+      return "unauthorized";
+    case request_fault::wrong_content_type:
+      return "wrong_content_type";
+    case request_fault::json_too_deep:
+      return "json_too_deep";
   }
   return "unknown";
 }
@@ -82,11 +107,41 @@ std::chrono::steady_clock::duration seconds(double s) {
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
 }
 
-bool constant_time_equal(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  unsigned char diff = 0;
-  for (size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
-  return diff == 0;
+// The media type of a Content-Type value, without parameters or blanks, compared in any case.
+bool media_type_is(std::string_view content_type, std::string_view wanted) {
+  std::string_view type = content_type.substr(0, content_type.find(';'));
+  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.remove_suffix(1);
+  while (!type.empty() && (type.front() == ' ' || type.front() == '\t')) type.remove_prefix(1);
+  return type.size() == wanted.size() &&
+         std::equal(type.begin(), type.end(), wanted.begin(), [](char a, char b) {
+           return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+         });
+}
+
+// Descriptors the process keeps for everything but client connections: plugins, sensor sockets,
+// files being written, the event loop, logs.
+constexpr rlim_t reserved_descriptors = 64;
+
+// The connection cap that fits the process's descriptor limit: the soft limit is raised towards
+// the hard one first (as servers commonly do); what is still short lowers the cap, and says so.
+uint32_t fit_connection_cap(uint32_t wanted) {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0) return wanted;
+  const rlim_t needed = static_cast<rlim_t>(wanted) + reserved_descriptors;
+  if (limit.rlim_cur != RLIM_INFINITY && limit.rlim_cur < needed) {
+    rlimit raised = limit;
+    raised.rlim_cur = limit.rlim_max == RLIM_INFINITY ? needed : std::min(needed, limit.rlim_max);
+    if (raised.rlim_cur > limit.rlim_cur && ::setrlimit(RLIMIT_NOFILE, &raised) == 0) limit = raised;
+  }
+  if (limit.rlim_cur == RLIM_INFINITY || limit.rlim_cur >= needed) return wanted;
+  const rlim_t room =
+      limit.rlim_cur > 2 * reserved_descriptors ? limit.rlim_cur - reserved_descriptors : limit.rlim_cur / 2;
+  const auto cap = static_cast<uint32_t>(std::max<rlim_t>(room, 1));
+  spdlog::warn(
+      "server.max_connections {} lowered to {}: the process may open {} files (ulimit -n); "
+      "raise that limit to serve more clients",
+      wanted, cap, static_cast<unsigned long long>(limit.rlim_cur));
+  return cap;
 }
 
 // One HTTP connection: one request at a time (pipelined requests wait in the bounded read
@@ -105,7 +160,27 @@ class http_session : public std::enable_shared_from_this<http_session> {
   }
 
  private:
+  // Waits for the first bytes of the next request (read_timeout for a new connection's first,
+  // keep_alive_timeout between requests), then reads the whole request within read_timeout.
+  // Pipelined bytes already read go straight to the parser.
   void do_read() {
+    if (buffer_.size() > 0) return read_request();
+    const auto& s = state_->settings;
+    stream_.expires_after(seconds(served_ == 0 ? s.read_timeout : s.keep_alive_timeout));
+    stream_.async_read_some(buffer_.prepare(4096),
+                            [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+                              self->buffer_.commit(n);
+                              if (ec == beast::error::timeout) {
+                                self->state_->timeouts.fetch_add(1);
+                                spdlog::debug("closing an idle HTTP connection of {}", self->peer_);
+                                return self->shutdown();
+                              }
+                              if (ec) return self->shutdown();
+                              self->read_request();
+                            });
+  }
+
+  void read_request() {
     parser_.emplace();
     parser_->body_limit(state_->settings.max_body_bytes);
     parser_->header_limit(state_->settings.max_header_bytes);
@@ -117,15 +192,10 @@ class http_session : public std::enable_shared_from_this<http_session> {
   void on_read(beast::error_code ec, std::size_t) {
     if (ec == beast_http::error::end_of_stream || ec == asio::error::connection_reset) return shutdown();
     if (ec == beast::error::timeout) {
+      // The request had begun (do_read waited for its first bytes): a slow or slowloris client.
       state_->timeouts.fetch_add(1);
-      // A keep-alive connection that stays quiet is closed as usual; one that started a request
-      // and did not finish it in time is a slow (or slowloris) client.
-      if (parser_->got_some() || buffer_.size() > 0)
-        state_->faulted(request_fault::read_timeout, peer_,
-                        fmt::format("no whole request within {} s", state_->settings.read_timeout));
-      else
-        spdlog::debug("closing an idle HTTP connection of {} after {} s", peer_,
-                      state_->settings.read_timeout);
+      state_->faulted(request_fault::read_timeout, peer_,
+                      fmt::format("no whole request within {} s", state_->settings.read_timeout));
       return shutdown();
     }
     if (ec) {
@@ -152,6 +222,12 @@ class http_session : public std::enable_shared_from_this<http_session> {
     handle(std::make_shared<request>(parser_->release()));
   }
 
+  // Answers `r` as a refusal of kind `f` (counted, and logged at a bounded rate).
+  void refuse(request_fault f, response&& r, std::string_view why) {
+    state_->faulted(f, peer_, why);
+    send(std::move(r));
+  }
+
   void handle(std::shared_ptr<request> req) {
     state_->requests.fetch_add(1);
     ++served_;
@@ -164,6 +240,11 @@ class http_session : public std::enable_shared_from_this<http_session> {
     request_context ctx;
     ctx.path = std::string(target.substr(0, q));
     ctx.query = q == std::string_view::npos ? "" : std::string(target.substr(q + 1));
+
+    // Before anything is routed: a name rebound to this machine is not this daemon's.
+    if (auto why = refuse_host((*req)[beast_http::field::host], state_->rules))
+      return refuse(request_fault::foreign_host,
+                    error_response(status::forbidden, "host not allowed", *why, version_), *why);
 
     if (beast::websocket::is_upgrade(*req)) return upgrade(std::move(req), ctx);
 
@@ -179,24 +260,11 @@ class http_session : public std::enable_shared_from_this<http_session> {
         r.set(beast_http::field::allow, allow);
         return send(std::move(r));
       }
-      if (m.found->mutating && state_->settings.api_token) {
-        const std::string_view auth = (*req)[beast_http::field::authorization];
-        const std::string expected = "Bearer " + *state_->settings.api_token;
-        if (!constant_time_equal(auth, expected)) {
-          auto r = error_response(status::unauthorized, "missing or wrong API token",
-                                  "send Authorization: Bearer <server.api_token>", version_);
-          r.set(beast_http::field::www_authenticate, "Bearer realm=\"marionette\"");
-          return send(std::move(r));
-        }
-      }
-      if (!m.found->consumes.empty() && !req->body().empty()) {
-        const std::string_view type = (*req)[beast_http::field::content_type];
-        if (type.substr(0, type.find(';')) != m.found->consumes)
-          return send(error_response(status::unsupported_media_type, "unsupported content type",
-                                     fmt::format("send {}", m.found->consumes), version_));
-      }
+      if (m.found->mutating && !admitted(*req)) return;
+      if (!body_acceptable(*req, m.found->consumes, ctx.path)) return;
       ctx.params = std::move(m.params);
       ctx.req = std::move(req);
+      ctx.client_gone = watch_for_hang_up();
       auto self = shared_from_this();
       responder respond([self](response&& r) {
         if (self->state_->stopping) return;
@@ -206,7 +274,9 @@ class http_session : public std::enable_shared_from_this<http_session> {
       try {
         m.found->handler(ctx, respond);
       } catch (const std::exception& e) {
-        respond(error_response(status::internal_server_error, "internal error", e.what(), version_));
+        spdlog::error("{} {}: {}", ctx.req->method_string(), ctx.path, e.what());
+        respond(error_response(status::internal_server_error, "internal error",
+                               "the daemon's log has the details", version_));
       }
       return;
     }
@@ -220,10 +290,77 @@ class http_session : public std::enable_shared_from_this<http_session> {
     send(state_->files.serve(*req, ctx.path));
   }
 
+  // The Origin check and the token of a mutating request or an upgrade; answers the refusal and
+  // returns false when one fails. `query_token`: the ?token= a WebSocket client may send instead
+  // of the header (browsers cannot set headers on a WebSocket).
+  bool admitted(const request& req, const std::optional<std::string>& query_token = std::nullopt) {
+    const auto origin = req.find(beast_http::field::origin);
+    const bool has_origin = origin != req.end();
+    const std::string_view origin_text = has_origin ? std::string_view(origin->value()) : std::string_view();
+    if (auto why = refuse_origin(has_origin, origin_text, req[beast_http::field::host], state_->rules)) {
+      refuse(request_fault::foreign_origin,
+             error_response(status::forbidden, "origin not allowed", *why, version_), *why);
+      return false;
+    }
+    const auto& token = state_->settings.api_token;
+    if (!token) return true;
+    const std::string_view auth = req[beast_http::field::authorization];
+    if (bearer_matches(auth, *token) || (query_token && token_matches(*query_token, *token))) return true;
+    auto r = error_response(status::unauthorized, "missing or wrong API token",
+                            is_websocket_target(req) ? "send Authorization: Bearer <server.api_token>, or "
+                                                       "?token=<server.api_token> in the URL"
+                                                     : "send Authorization: Bearer <server.api_token>",
+                            version_);
+    r.set(beast_http::field::www_authenticate, "Bearer realm=\"marionette\"");
+    refuse(request_fault::unauthorized, std::move(r),
+           auth.empty() && !query_token ? "no token" : "wrong token");
+    return false;
+  }
+
+  static bool is_websocket_target(const request& req) { return beast::websocket::is_upgrade(req); }
+
+  // A body the route takes: of its media type, and for JSON nested no deeper than the limit
+  // (checked on the bytes, before any parser runs). Answers the refusal and returns false if not.
+  bool body_acceptable(const request& req, const std::string& consumes, const std::string& path) {
+    if (consumes.empty() || req.body().empty()) return true;
+    if (!media_type_is(req[beast_http::field::content_type], consumes)) {
+      refuse(request_fault::wrong_content_type,
+             error_response(status::unsupported_media_type, "unsupported content type",
+                            fmt::format("send Content-Type: {}", consumes), version_),
+             path);
+      return false;
+    }
+    if (consumes == "application/json" && sdk::json_nests_deeper_than(req.body(), sdk::json_max_depth)) {
+      const std::string why =
+          fmt::format("the limit is {} levels of arrays and objects", sdk::json_max_depth);
+      refuse(request_fault::json_too_deep,
+             error_response(status::bad_request, "JSON nested too deeply", why, version_), why);
+      return false;
+    }
+    return true;
+  }
+
+  // While a handler works on a request, notices the client hanging up, so that a queued REST
+  // request whose client has gone is skipped. Pipelined bytes end the watch; send() cancels it.
+  std::shared_ptr<std::atomic<bool>> watch_for_hang_up() {
+    auto gone = std::make_shared<std::atomic<bool>>(false);
+    watching_ = true;
+    stream_.socket().async_wait(
+        tcp::socket::wait_read, [self = shared_from_this(), gone](beast::error_code ec) {
+          self->watching_ = false;
+          if (ec == asio::error::operation_aborted) return;
+          char byte;
+          const ssize_t n = ::recv(self->stream_.socket().native_handle(), &byte, 1, MSG_PEEK | MSG_DONTWAIT);
+          if (ec || n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK)) gone->store(true);
+        });
+    return gone;
+  }
+
   void upgrade(std::shared_ptr<request> req, request_context& ctx) {
     ctx.req = req;
     if (ctx.path != "/ws")
       return send(error_response(status::not_found, "no WebSocket here", "use /ws", version_));
+    if (!admitted(*req, ctx.query_param("token"))) return;
     const std::string name = ctx.query_param("pipeline").value_or(state_->default_hub);
     const auto it = state_->hubs.find(name);
     if (it == state_->hubs.end())
@@ -251,6 +388,10 @@ class http_session : public std::enable_shared_from_this<http_session> {
     }
     const unsigned cls = r.result_int() / 100;
     if (cls < 6) state_->by_class[cls].fetch_add(1);
+    if (watching_) {
+      beast::error_code ignored;
+      stream_.socket().cancel(ignored);  // the hang-up watch: the answer is here
+    }
     out_ = std::make_shared<response>(std::move(r));
     stream_.expires_after(seconds(state_->settings.read_timeout));
     beast_http::async_write(stream_, *out_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
@@ -279,6 +420,7 @@ class http_session : public std::enable_shared_from_this<http_session> {
   std::shared_ptr<response> out_;
   unsigned served_ = 0;
   unsigned version_ = 11;
+  bool watching_ = false;  // a hang-up watch is pending
   bool keep_alive_ = true;
   bool head_ = false;
 };
@@ -291,7 +433,8 @@ server::server(asio::io_context& ioc, config::server_settings settings, route_ta
       state_(std::make_shared<shared>(std::move(settings))),
       routes_(std::move(routes)),
       acceptor_(asio::make_strand(ioc)),
-      sweep_timer_(ioc) {
+      sweep_timer_(ioc),
+      accept_pause_(acceptor_.get_executor()) {
   state_->routes = &routes_;
   state_->hubs = std::move(hubs);
   state_->default_hub =
@@ -312,6 +455,7 @@ void server::start() {
   if (!ec) acceptor_.listen(asio::socket_base::max_listen_connections, ec);
   if (ec) throw std::runtime_error(fmt::format("cannot listen on {}:{}: {}", s.bind, s.port, ec.message()));
   port_ = acceptor_.local_endpoint().port();
+  state_->connection_cap = fit_connection_cap(s.max_connections);
   do_accept();
   schedule_sweep();
 }
@@ -320,6 +464,7 @@ void server::stop_accepting() {
   asio::dispatch(acceptor_.get_executor(), [this] {
     beast::error_code ec;
     acceptor_.close(ec);
+    accept_pause_.cancel();
   });
   sweep_timer_.cancel();
 }
@@ -327,24 +472,39 @@ void server::stop_accepting() {
 void server::do_accept() {
   acceptor_.async_accept(asio::make_strand(ioc_), [this](beast::error_code ec, tcp::socket socket) {
     if (ec == asio::error::operation_aborted || !acceptor_.is_open()) return;
-    if (!ec) {
-      state_->accepted.fetch_add(1);
-      if (state_->connections.load() >= state_->settings.max_connections) {
-        state_->refused.fetch_add(1);
-        static const char busy[] =
-            "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\nConnection: close\r\n"
-            "Content-Length: 59\r\n\r\n{\"error\":\"too many connections\",\"detail\":\"try again later\"}";
-        beast::error_code ignored;
-        socket.non_blocking(true, ignored);
-        socket.write_some(asio::buffer(busy, sizeof busy - 1), ignored);
-        socket.close(ignored);
-      } else {
-        std::make_shared<http_session>(std::move(socket), state_)->run();
-      }
+    if (ec) {
+      // Out of descriptors (or memory): the connection stays in the backlog, and accepting again
+      // at once would fail again at once. Pause, and let connections close meanwhile.
+      state_->accept_errors.fetch_add(1);
+      if (const auto left_out = state_->accept_log.admit(fault_log::monotonic_now()))
+        spdlog::warn("accept failed: {}; pausing{}", ec.message(),
+                     *left_out ? fmt::format(" ({} more like it not logged)", *left_out) : std::string());
+      return pause_accepting();
+    }
+    accept_backoff_ = std::chrono::milliseconds(0);
+    state_->accepted.fetch_add(1);
+    if (state_->connections.load() >= state_->connection_cap) {
+      state_->refused.fetch_add(1);
+      static const char busy[] =
+          "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\nConnection: close\r\n"
+          "Content-Length: 59\r\n\r\n{\"error\":\"too many connections\",\"detail\":\"try again later\"}";
+      beast::error_code ignored;
+      socket.non_blocking(true, ignored);
+      socket.write_some(asio::buffer(busy, sizeof busy - 1), ignored);
+      socket.close(ignored);
     } else {
-      spdlog::warn("accept failed: {}", ec.message());
+      std::make_shared<http_session>(std::move(socket), state_)->run();
     }
     do_accept();
+  });
+}
+
+void server::pause_accepting() {
+  accept_backoff_ =
+      std::clamp(accept_backoff_ * 2, std::chrono::milliseconds(10), std::chrono::milliseconds(1000));
+  accept_pause_.expires_after(accept_backoff_);
+  accept_pause_.async_wait([this](beast::error_code ec) {
+    if (!ec && acceptor_.is_open()) do_accept();
   });
 }
 
@@ -369,6 +529,8 @@ server_stats server::stats() const {
   s.connections = state_->connections.load();
   s.accepted = state_->accepted.load();
   s.refused_over_cap = state_->refused.load();
+  s.connection_cap = state_->connection_cap;
+  s.accept_errors = state_->accept_errors.load();
   s.requests = state_->requests.load();
   s.responses_2xx = state_->by_class[2].load();
   s.responses_3xx = state_->by_class[3].load();

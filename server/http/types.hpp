@@ -54,6 +54,11 @@ struct request_context {
   route_params params;
   std::string path;
   std::string query;
+  // Set by the server once the client has hung up (a handler that queued the request may then
+  // skip it); null when nobody watches.
+  std::shared_ptr<const std::atomic<bool>> client_gone;
+
+  bool gone() const { return client_gone && client_gone->load(); }
 
   std::string_view param(std::string_view name) const;
   // A query parameter, percent-decoded; nullopt when absent.

@@ -1,5 +1,6 @@
 #include "ws/control_message.hpp"
 
+#include <marionette/json_limits.hpp>
 #include "ws/encode.hpp"
 
 namespace marionette::ws {
@@ -52,7 +53,7 @@ using control_parsing::refusal;
 using nlohmann::json;
 
 control_parse_result parse_control_message(std::string_view text) {
-  const json msg = json::parse(text, nullptr, false);
+  const json msg = sdk::parse_json_or_discarded(text);
   if (msg.is_discarded() || !msg.is_object())
     return refusal("invalid control message", "expected a JSON object {\"type\": ...}");
   const auto type = msg.find("type");

@@ -103,14 +103,14 @@ TEST(Daemon, ServesStaticFilesAndRefusesTraversal) {
   EXPECT_EQ(http_request(d.port(), "HEAD", "/").status, 200u);
   for (const char* target : {"/../config/default.json", "/../../etc/passwd", "/%2e%2e/config/default.json"}) {
     const std::string raw = raw_exchange(
-        d.port(), std::string("GET ") + target + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+        d.port(), std::string("GET ") + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
     EXPECT_EQ(raw.rfind("HTTP/1.1 404 Not Found\r\n", 0), 0u) << target << ": " << raw;
     EXPECT_EQ(raw.find("\"server\""), std::string::npos) << target;
   }
   EXPECT_EQ(http_request(d.port(), "POST", "/index.html", "x").status, 405u);
   // HEAD of an API resource: the GET's headers, and nothing after them.
   const std::string head =
-      raw_exchange(d.port(), "HEAD /api/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+      raw_exchange(d.port(), "HEAD /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(head.rfind("HTTP/1.1 200 OK\r\n", 0), 0u) << head;
   EXPECT_EQ(head.find("\r\n\r\n") + 4, head.size()) << head;
   EXPECT_EQ(head.find("Content-Length: 0\r\n"), std::string::npos) << head;
@@ -152,7 +152,7 @@ TEST(Daemon, ErrorsHaveTheRightStatusAndBody) {
   EXPECT_EQ(r.json()["body"]["x"], 1);
 
   const std::string big_header =
-      "GET /api/health HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(9000, 'a') + "\r\n\r\n";
+      "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Big: " + std::string(9000, 'a') + "\r\n\r\n";
   EXPECT_EQ(raw_exchange(d.port(), big_header).rfind("HTTP/1.1 431 ", 0), 0u);
   const std::string garbage = raw_exchange(d.port(), "NOT HTTP AT ALL\r\n\r\n");
   EXPECT_EQ(garbage.rfind("HTTP/1.1 400 Bad Request\r\n", 0), 0u) << garbage;
@@ -481,7 +481,7 @@ TEST(Daemon, ConnectionCapRefusesTheExtraConnection) {
     held.push_back(std::make_unique<ws_client>(d.port(), "/ws"));
     ASSERT_TRUE(held.back()->read_json(2000ms));
   }
-  const std::string r = raw_exchange(d.port(), "GET /api/health HTTP/1.1\r\nHost: x\r\n\r\n");
+  const std::string r = raw_exchange(d.port(), "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
   EXPECT_EQ(r.rfind("HTTP/1.1 503 Service Unavailable\r\n", 0), 0u) << r;
   held.pop_back();
   std::this_thread::sleep_for(200ms);
@@ -495,7 +495,8 @@ TEST(Daemon, ASlowlorisClientIsCutOffWhileOthersAreServed) {
   const auto t0 = std::chrono::steady_clock::now();
   std::thread slow([&] {
     // Half a request header, then silence: the server must close it after the read timeout.
-    const std::string got = raw_exchange(d.port(), "GET /api/health HTTP/1.1\r\nHost: x\r\nX-Slow: ", 5000ms);
+    const std::string got =
+        raw_exchange(d.port(), "GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ", 5000ms);
     EXPECT_TRUE(got.empty()) << got;
   });
   for (int i = 0; i < 5; ++i) EXPECT_EQ(http_get(d.port(), "/api/health").status, 200u);

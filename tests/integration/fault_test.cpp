@@ -392,17 +392,17 @@ TEST(Fault, SlowOverlongAndMalformedHttpRequestsAreCountedAndLoggedWhileOthersAr
   boost::asio::io_context ioc;
   boost::asio::ip::tcp::socket slow(ioc);
   slow.connect({boost::asio::ip::make_address("127.0.0.1"), d.port()});
-  boost::asio::write(slow,
-                     boost::asio::buffer(std::string("GET /api/health HTTP/1.1\r\nHost: x\r\nX-Slow: ")));
+  boost::asio::write(
+      slow, boost::asio::buffer(std::string("GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: ")));
   const std::string slow_peer = peer_name(slow);
   // And an idle keep-alive connection, which times out too but is no fault.
   boost::asio::ip::tcp::socket idle(ioc);
   idle.connect({boost::asio::ip::make_address("127.0.0.1"), d.port()});
   for (int i = 0; i < 5; ++i) EXPECT_EQ(http_get(d.port(), "/api/health").status, 200u);
-  EXPECT_EQ(
-      raw_exchange(d.port(), "GET / HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(8192, 'a') + "\r\n\r\n")
-          .rfind("HTTP/1.1 431 ", 0),
-      0u);
+  EXPECT_EQ(raw_exchange(d.port(),
+                         "GET / HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Big: " + std::string(8192, 'a') + "\r\n\r\n")
+                .rfind("HTTP/1.1 431 ", 0),
+            0u);
   const std::string body(4096, ' ');
   EXPECT_EQ(
       http_request(d.port(), "POST", "/api/templates", body, {{"Content-Type", "application/json"}}).status,

@@ -2,6 +2,7 @@
 // (0.5 s doubling to 8 s, reset once a connection delivers its skeleton). With `?encoding=binary`
 // in the page's address, poses come as MPOS binary messages, decoded here into the JSON pose's
 // shape with the bone names of the connection's skeleton message. Main thread only.
+import { api_token } from './api.js';
 import { decode_mpos, requested_encoding } from './pose_decoder.js';
 
 export class stream_connection {
@@ -20,7 +21,10 @@ export class stream_connection {
   url() {
     const scheme = location.protocol === 'https:' ? 'wss:' : 'ws:';
     const encoding = this.encoding === 'binary' ? '&encoding=binary' : '';
-    return `${scheme}//${location.host}/ws?topics=${this.topics_.join(',')}${encoding}`;
+    // A browser cannot set headers on a WebSocket: the daemon's token, when it has one, goes in
+    // the query.
+    const token = api_token() ? `&token=${encodeURIComponent(api_token())}` : '';
+    return `${scheme}//${location.host}/ws?topics=${this.topics_.join(',')}${encoding}${token}`;
   }
 
   open() {
@@ -51,6 +55,16 @@ export class stream_connection {
       this.backoff_ = Math.min(this.backoff_ * 2, 8);
     };
     socket.onerror = () => {};  // onclose follows and schedules the retry
+  }
+
+  // Connects again at once (the API token changed, say).
+  reconnect_now() {
+    clearTimeout(this.timer_);
+    const old = this.socket_;
+    this.socket_ = null;
+    if (old) old.close();
+    this.backoff_ = 0.5;
+    this.open();
   }
 
   send(message) {

@@ -2,7 +2,7 @@
 // the live panels and the authoring panels. State for scripts and tests is in window.marionette.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { api, guarded, show_error } from './api.js';
+import { api, api_token, guarded, show_error } from './api.js';
 import { stream_connection } from './connection.js';
 import { pose_buffer } from './pose_buffer.js';
 import { avatar } from './avatar.js';
@@ -150,11 +150,27 @@ function on_state(s, retry_s) {
   const badge = $('conn-state');
   badge.className = `state state-${s}`;
   badge.textContent = s === 'disconnected' ? `disconnected, retrying in ${retry_s} s` : s;
+  if (s === 'disconnected') explain_refusal(badge, retry_s);
   if (s === 'connected') {
     state.reconnects = connection.reconnects;
     if (!first_connect) refresh_all();  // a restarted daemon may have other data
     first_connect = false;
   }
+}
+
+// A stream refused for want of the daemon's token looks like any other failed connection to the
+// page (browsers hide the handshake's status): the health endpoint says whether one is needed.
+async function explain_refusal(badge, retry_s) {
+  let health;
+  try {
+    health = await api('GET', '/api/health');
+  } catch {
+    return;  // the daemon is down: the badge says so already
+  }
+  if (!health.auth || !health.auth.token_required || state.connected) return;
+  badge.textContent = api_token()
+    ? `refused: the saved API token is not the daemon's (Connect tab); retrying in ${retry_s} s`
+    : `refused: the daemon needs its API token (Connect tab); retrying in ${retry_s} s`;
 }
 
 const connection = new stream_connection({ topics: ['pose', 'gesture', 'motion'], on_message, on_state });
@@ -205,6 +221,7 @@ $('api-token').value = localStorage.getItem('marionette.api_token') || '';
 $('api-token-save').addEventListener('click', () => {
   const token = $('api-token').value.trim();
   if (token) localStorage.setItem('marionette.api_token', token); else localStorage.removeItem('marionette.api_token');
+  connection.reconnect_now();  // the stream takes the token too
 });
 
 async function refresh_pipeline() {

@@ -73,6 +73,16 @@ inline constexpr char recognizer_params_schema[] = R"json({
         "min_progress": {"type": "number", "minimum": 0, "maximum": 1, "default": 0.2}
       }
     },
+    "limits": {
+      "type": "object", "additionalProperties": false, "default": {},
+      "description": "what REST may add: each bounds the training work of one request",
+      "properties": {
+        "classes": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 64},
+        "examples_per_class": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 32, "description": "the user's own examples (adapted ones: training.recent_examples)"},
+        "samples_per_example": {"type": "integer", "minimum": 3, "maximum": 100000, "default": 2000, "description": "motion samples of a posted or recorded example (20 s at 100 Hz), or feature rows"},
+        "examples_per_request": {"type": "integer", "minimum": 1, "maximum": 100000, "default": 256}
+      }
+    },
     "store_file": {"type": "string", "minLength": 1, "pattern": "^[A-Za-z0-9._-]+$", "default": "templates.json"},
     "initial_templates": {"type": "string", "default": "", "description": "template export that seeds a data dir with no store yet (empty: start empty)"}
   }

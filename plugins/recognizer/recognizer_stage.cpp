@@ -5,7 +5,12 @@
 #include <marionette/atomic_file.hpp>
 
 #include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 namespace marionette::recognizer {
 
@@ -27,28 +32,47 @@ std::string frame_field_of(const std::string& channel) {
   return channel;
 }
 
+// The largest magnitude of a motion sample's vector component from REST (rad/s, m/s^2, rad, uT):
+// a hundred times what sensors measure, and small enough that the features computed from it
+// (squares, sums over thousands of samples) stay finite.
+constexpr double max_sample_component = 1e4;
+constexpr double max_sample_time = 1e9;  // s
+
 vec3 vec3_field(const nlohmann::json& j, const char* key, const std::string& path) {
   if (!j.contains(key)) return nan3;
   const auto& v = j.at(key);
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-    throw sdk::http_error(422, "invalid example", path + "." + key + ": must be an array of 3 numbers");
+  const auto component = [](const nlohmann::json& x) {
+    return x.is_number() && std::fabs(x.get<double>()) <= max_sample_component;
+  };
+  if (!v.is_array() || v.size() != 3 || !component(v[0]) || !component(v[1]) || !component(v[2]))
+    throw sdk::http_error(422, "invalid example",
+                          path + "." + key + ": must be an array of 3 numbers from -1e4 to 1e4");
   return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
 }
 
-nlohmann::json object_body(const sdk::http_request& request) {
-  nlohmann::json body;
-  try {
-    body = nlohmann::json::parse(request.body);
-  } catch (const nlohmann::json::parse_error& e) {
-    // The parser quotes the offending bytes; keep the reason printable ASCII so the error body
-    // can itself be written as JSON.
-    std::string why = e.what();
-    for (char& c : why)
-      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
-    throw sdk::http_error(400, "invalid JSON", why);
-  }
-  if (!body.is_object()) throw sdk::http_error(400, "body must be a JSON object");
-  return body;
+gesture_class* find_in(std::vector<gesture_class>& classes, const std::string& name) {
+  for (auto& c : classes)
+    if (c.name == name) return &c;
+  return nullptr;
+}
+
+std::size_t own_examples(const gesture_class& c) {
+  return static_cast<std::size_t>(std::count_if(c.examples.begin(), c.examples.end(),
+                                                [](const gesture_example& e) { return !e.adapted; }));
+}
+
+// The size of a JSON array field, 0 when it is absent or not an array (the parsers say why).
+std::size_t array_size(const nlohmann::json& j, const char* key) {
+  return j.is_object() && j.contains(key) && j.at(key).is_array() ? j.at(key).size() : 0;
+}
+
+std::string utc_stamp() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y%m%dT%H%M%SZ", &tm);
+  return text;
 }
 
 }  // namespace
@@ -78,15 +102,21 @@ recognizer_stage::recognizer_stage(sdk::host_ref host, const nlohmann::json& par
       throw sdk::bad_params(std::string("initial_templates: ") + e.what());
     }
   } else if (!store_path.empty()) {
-    classes_ = load_store(store_path, dims_);
+    store_contents stored = read_store(store_path, dims_);
+    classes_ = std::move(stored.classes);
+    unreadable_ = std::move(stored.unreadable);
   }
+  // A store with entries that do not read (edited by hand, written by another version) starts
+  // with the others; the file as it was is kept beside it before it is rewritten without them.
+  const bool rewrite = !unreadable_.empty();
+  if (rewrite) keep_unreadable_store();
   // Recent recognitions beyond what the settings keep go (all of them when adaptation is off).
   bool trimmed = false;
   for (auto& c : classes_) trimmed = keep_latest_adapted(c, settings_.training.recent_examples) || trimmed;
   if (trimmed) host.info("dropped recent recognitions beyond training.recent_examples");
   for (auto& c : classes_) train_class(c, settings_.training, settings_.dtw);
   for (const auto& c : classes_) next_example_ += c.examples.size();
-  if (seed || trimmed)
+  if (seed || trimmed || rewrite)
     save();
   else if (!store_path.empty())
     file_.text(classes_);  // the examples' text is made now, at start, not at the first edit
@@ -108,7 +138,9 @@ size_t recognizer_stage::describe_state(const mar_stage* stage, char* buffer, si
   const std::string text = nlohmann::json{
       {"file", self->file_.path().string()},
       {"classes", self->classes_.size()},
-      {"examples", examples}}.dump();
+      {"examples", examples},
+      {"unreadable",
+       self->unreadable_}}.dump();
   if (size > 0) {
     const std::size_t n = std::min(size - 1, text.size());
     std::memcpy(buffer, text.data(), n);
@@ -119,39 +151,88 @@ size_t recognizer_stage::describe_state(const mar_stage* stage, char* buffer, si
 
 void recognizer_stage::save() { file_.save(classes_); }
 
-void recognizer_stage::changed() {
+void recognizer_stage::keep_unreadable_store() {
+  const auto& path = file_.path();
+  for (const auto& problem : unreadable_)
+    host().error(fmt::format("{}: left out: {}", path.string(), problem));
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::filesystem::path copy = path;
+  copy += ".unreadable-" + utc_stamp();
+  sdk::write_file_atomically(copy, text.str());  // throws: the stage does not start over a full disk
+  host().warn(fmt::format("the store as it was is kept in {}", copy.string()));
+}
+
+void recognizer_stage::commit(std::vector<gesture_class> next) {
+  try {
+    file_.save(next);
+  } catch (...) {
+    file_.forget_all();  // the kept texts may be next's; the next save writes them all afresh
+    throw;
+  }
+  classes_ = std::move(next);
   live_->classes_changed();
-  save();
   host().gauge("templates", static_cast<double>(classes_.size()));
 }
 
 gesture_class& recognizer_stage::find_class(const std::string& name) {
-  for (auto& c : classes_)
-    if (c.name == name) return c;
+  if (gesture_class* c = find_in(classes_, name)) return *c;
   throw sdk::http_error(404, "unknown template", name);
 }
 
+void recognizer_stage::check_room(const std::vector<gesture_class>& classes, const std::string& name,
+                                  std::size_t adding) const {
+  const auto& l = settings_.limits;
+  const auto it =
+      std::find_if(classes.begin(), classes.end(), [&](const gesture_class& c) { return c.name == name; });
+  if (it == classes.end() && classes.size() >= l.classes)
+    throw sdk::http_error(
+        422, "too many classes",
+        fmt::format("the recognizer holds {} classes, the limit (limits.classes)", l.classes));
+  const std::size_t has = it == classes.end() ? 0 : own_examples(*it);
+  if (has + adding > l.examples_per_class)
+    throw sdk::http_error(422, "too many examples",
+                          fmt::format("{}: {} examples, over the limit of {} (limits.examples_per_class)",
+                                      name, has + adding, l.examples_per_class));
+}
+
+void recognizer_stage::check_length(std::size_t samples, const std::string& path) const {
+  if (samples > settings_.limits.samples_per_example)
+    throw sdk::http_error(422, "example too long",
+                          fmt::format("{}: {} samples, over the limit of {} (limits.samples_per_example)",
+                                      path, samples, settings_.limits.samples_per_example));
+}
+
+void recognizer_stage::check_request(std::size_t examples) const {
+  if (examples > settings_.limits.examples_per_request)
+    throw sdk::http_error(422, "import too large",
+                          fmt::format("{} examples in one request, over the limit of {} "
+                                      "(limits.examples_per_request)",
+                                      examples, settings_.limits.examples_per_request));
+}
+
 void recognizer_stage::add_example(const std::string& name, gesture_example e) {
-  auto it =
-      std::find_if(classes_.begin(), classes_.end(), [&](const gesture_class& c) { return c.name == name; });
-  if (it == classes_.end()) {
-    gesture_class c;
-    c.name = name;
-    classes_.push_back(std::move(c));
-    it = classes_.end() - 1;
+  check_room(classes_, name, 1);
+  std::vector<gesture_class> next = classes_;
+  gesture_class* c = find_in(next, name);
+  if (!c) {
+    next.emplace_back().name = name;
+    c = &next.back();
   }
-  if (e.id.empty()) e.id = fresh_example_id(*it, 'e');
-  for (const auto& other : it->examples)
+  if (e.id.empty()) e.id = fresh_example_id(*c, 'e');
+  for (const auto& other : c->examples)
     if (other.id == e.id) throw sdk::http_error(409, "example exists", e.id);
-  it->examples.push_back(std::move(e));
-  train_class(*it, settings_.training, settings_.dtw);  // only this class is retrained
-  changed();
+  c->examples.push_back(std::move(e));
+  train_class(*c, settings_.training, settings_.dtw);  // only this class is retrained
+  commit(std::move(next));
 }
 
 gesture_example recognizer_stage::example_from_body(const nlohmann::json& body, const std::string& path,
                                                     std::size_t index) const {
   if (!body.is_object()) throw sdk::http_error(422, "invalid example", path + ": must be an object");
   if (body.contains("features")) {
+    check_length(array_size(body, "features"), path + ".features");
     try {
       return example_from_json(body, path, dims_);
     } catch (const std::invalid_argument& e) {
@@ -164,12 +245,14 @@ gesture_example recognizer_stage::example_from_body(const nlohmann::json& body, 
   const auto& samples = body.at("samples");
   if (samples.size() < 3)
     throw sdk::http_error(422, "invalid example", path + ".samples: needs at least 3 samples");
+  check_length(samples.size(), path + ".samples");
   std::vector<motion_frame> frames;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto& s = samples[i];
     const std::string sp = path + ".samples[" + std::to_string(i) + "]";
-    if (!s.is_object() || !s.contains("t") || !s.at("t").is_number())
-      throw sdk::http_error(422, "invalid example", sp + ": needs a number \"t\"");
+    if (!s.is_object() || !s.contains("t") || !s.at("t").is_number() ||
+        !(std::fabs(s.at("t").get<double>()) <= max_sample_time))
+      throw sdk::http_error(422, "invalid example", sp + ": needs a number \"t\" from -1e9 to 1e9 (seconds)");
     motion_frame f;
     f.t = s.at("t").get<double>();
     if (!frames.empty() && f.t < frames.back().t)
@@ -195,70 +278,102 @@ gesture_example recognizer_stage::example_from_body(const nlohmann::json& body, 
 
 void recognizer_stage::add_routes() {
   // GET /api/templates: summaries; ?export=1: the whole set with data (for import elsewhere).
+  // GET /api/templates: summaries; ?export=1: the whole set with data (for import elsewhere).
   rest().add("GET", "/api/templates", false, [this](const sdk::http_request& r) {
     if (r.target.find("export=1") != std::string_view::npos ||
         r.target.find("export=true") != std::string_view::npos)
       return sdk::http_response{200, "application/json", file_.text(classes_)};
     nlohmann::json list = nlohmann::json::array();
     for (const auto& c : classes_) list.push_back(class_to_json(c, false));
-    return sdk::http_response::json({{"templates", list}, {"dims", dims_}});
+    return sdk::http_response::json({{"templates", list},
+                                     {"dims", dims_},
+                                     {"limits", settings_to_json(settings_)["limits"]},
+                                     {"unreadable", unreadable_}});
   });
   // POST /api/templates: one class {"name", "examples", "threshold"?}, or an import
   // {"classes": [...], "replace": bool} of an exported set.
   rest().add("POST", "/api/templates", true, [this](const sdk::http_request& r) {
-    const nlohmann::json body = object_body(r);
+    const nlohmann::json body = r.json_object();
     if (body.contains("classes")) {
+      const bool replace =
+          body.contains("replace") && body.at("replace").is_boolean() && body.at("replace").get<bool>();
+      // The counts first: a request over a limit costs nothing more.
+      if (body.at("classes").is_array()) {
+        const auto& list = body.at("classes");
+        std::size_t examples = 0;
+        for (std::size_t i = 0; i < list.size(); ++i) {
+          const std::size_t n = array_size(list[i], "examples");
+          examples += n;
+          if (n > settings_.limits.examples_per_class)
+            throw sdk::http_error(422, "too many examples",
+                                  fmt::format("classes[{}]: {} examples, over the limit of {} "
+                                              "(limits.examples_per_class)",
+                                              i, n, settings_.limits.examples_per_class));
+          if (list[i].is_object() && list[i].contains("examples") && list[i].at("examples").is_array())
+            for (std::size_t k = 0; k < n; ++k)
+              check_length(array_size(list[i].at("examples")[k], "features"),
+                           fmt::format("classes[{}].examples[{}].features", i, k));
+        }
+        check_request(examples);
+        if ((replace ? 0 : classes_.size()) + list.size() > settings_.limits.classes)
+          throw sdk::http_error(
+              422, "too many classes",
+              fmt::format("{} classes after the import, over the limit of {} (limits.classes)",
+                          (replace ? 0 : classes_.size()) + list.size(), settings_.limits.classes));
+      }
       std::vector<gesture_class> incoming;
       try {
         incoming = store_from_json(body, dims_);
       } catch (const std::invalid_argument& e) {
         throw sdk::http_error(422, "invalid template set", e.what());
       }
-      const bool replace = body.value("replace", false);
       if (!replace)
         for (const auto& c : incoming)
-          for (const auto& old : classes_)
-            if (old.name == c.name) throw sdk::http_error(409, "template exists", c.name);
-      if (replace) {
-        classes_.clear();
-        file_.forget_all();
-      }
+          if (find_in(classes_, c.name)) throw sdk::http_error(409, "template exists", c.name);
+      std::vector<gesture_class> next = replace ? std::vector<gesture_class>{} : classes_;
+      if (replace) file_.forget_all();
+      const std::size_t imported = incoming.size();
+      std::size_t imported_examples = 0;
       for (auto& c : incoming) {
         file_.forget(c.name);
         train_class(c, settings_.training, settings_.dtw);
-        next_example_ += c.examples.size();
-        classes_.push_back(std::move(c));
+        imported_examples += c.examples.size();
+        next.push_back(std::move(c));
       }
-      changed();
-      return sdk::http_response::json({{"imported", incoming.size()}, {"classes", classes_.size()}}, 201);
+      commit(std::move(next));
+      next_example_ += imported_examples;
+      return sdk::http_response::json({{"imported", imported}, {"classes", classes_.size()}}, 201);
     }
     if (!body.contains("name") || !body.at("name").is_string())
       throw sdk::http_error(422, "invalid template", "name: is required (a string)");
     const std::string name = body.at("name").get<std::string>();
     if (!valid_class_name(name))
       throw sdk::http_error(422, "invalid template", "name: must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
-    for (const auto& c : classes_)
-      if (c.name == name) throw sdk::http_error(409, "template exists", name);
+    if (find_in(classes_, name)) throw sdk::http_error(409, "template exists", name);
     if (!body.contains("examples") || !body.at("examples").is_array() || body.at("examples").empty())
       throw sdk::http_error(422, "invalid template", "examples: must be a non-empty array");
+    const auto& ex = body.at("examples");
+    check_request(ex.size());
+    check_room(classes_, name, ex.size());
     gesture_class c;
     c.name = name;
-    const auto& ex = body.at("examples");
     for (std::size_t i = 0; i < ex.size(); ++i) {
       gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);
       if (e.id.empty()) e.id = fresh_example_id(c, 'e');
       c.examples.push_back(std::move(e));
     }
     if (body.contains("threshold") && !body.at("threshold").is_null()) {
-      if (!body.at("threshold").is_number() || body.at("threshold").get<double>() < 0)
-        throw sdk::http_error(422, "invalid template", "threshold: must be a number >= 0");
-      c.threshold = body.at("threshold").get<double>();
+      const auto& t = body.at("threshold");
+      if (!t.is_number() || !(t.get<double>() >= 0 && t.get<double>() <= max_stored_magnitude))
+        throw sdk::http_error(422, "invalid template", "threshold: must be a number from 0 to 1e6");
+      c.threshold = t.get<double>();
       c.threshold_fixed = true;
     }
     train_class(c, settings_.training, settings_.dtw);
     file_.forget(c.name);
-    classes_.push_back(std::move(c));
-    changed();
+    std::vector<gesture_class> next = classes_;
+    next.push_back(std::move(c));
+    commit(std::move(next));
     return sdk::http_response::json(class_to_json(classes_.back(), false), 201);
   });
   rest().add("GET", "/api/templates/{name}", false, [this](const sdk::http_request& r) {
@@ -266,59 +381,67 @@ void recognizer_stage::add_routes() {
   });
   // PUT /api/templates/{name}: replaces the examples and/or sets the threshold (null: learned).
   rest().add("PUT", "/api/templates/{name}", true, [this](const sdk::http_request& r) {
-    gesture_class& c = find_class(std::string(r.param("name")));
-    const nlohmann::json body = object_body(r);
-    if (body.contains("name") && body.at("name") != c.name)
+    const std::string name(r.param("name"));
+    gesture_class updated = find_class(name);
+    const nlohmann::json body = r.json_object();
+    if (body.contains("name") && body.at("name") != name)
       throw sdk::http_error(422, "invalid template", "name: does not match the URL");
-    gesture_class updated = c;
     if (body.contains("examples")) {
       if (!body.at("examples").is_array() || body.at("examples").empty())
         throw sdk::http_error(422, "invalid template", "examples: must be a non-empty array");
+      const auto& ex = body.at("examples");
+      check_request(ex.size());
+      if (ex.size() > settings_.limits.examples_per_class)
+        throw sdk::http_error(422, "too many examples",
+                              fmt::format("{}: {} examples, over the limit of {} (limits.examples_per_class)",
+                                          name, ex.size(), settings_.limits.examples_per_class));
       updated.examples.clear();
       // The new examples may reuse the old ids: what was kept for those ids is dropped.
       updated.distances = {};
-      file_.forget(c.name);
-      const auto& ex = body.at("examples");
       for (std::size_t i = 0; i < ex.size(); ++i) {
         gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);
         if (e.id.empty()) e.id = fresh_example_id(updated, 'e');
         updated.examples.push_back(std::move(e));
       }
+      file_.forget(name);
     }
     if (body.contains("threshold")) {
       const auto& t = body.at("threshold");
       if (t.is_null()) {
         updated.threshold_fixed = false;
-      } else if (t.is_number() && t.get<double>() >= 0) {
+      } else if (t.is_number() && t.get<double>() >= 0 && t.get<double>() <= max_stored_magnitude) {
         updated.threshold = t.get<double>();
         updated.threshold_fixed = true;
       } else {
-        throw sdk::http_error(422, "invalid template", "threshold: must be a number >= 0 or null");
+        throw sdk::http_error(422, "invalid template", "threshold: must be a number from 0 to 1e6, or null");
       }
     }
     train_class(updated, settings_.training, settings_.dtw);
-    c = std::move(updated);
-    changed();
-    return sdk::http_response::json(class_to_json(c, false));
+    std::vector<gesture_class> next = classes_;
+    *find_in(next, name) = std::move(updated);
+    commit(std::move(next));
+    return sdk::http_response::json(class_to_json(find_class(name), false));
   });
   rest().add("DELETE", "/api/templates/{name}", true, [this](const sdk::http_request& r) {
     const std::string name(r.param("name"));
     find_class(name);
-    std::erase_if(classes_, [&](const gesture_class& c) { return c.name == name; });
+    std::vector<gesture_class> next = classes_;
+    std::erase_if(next, [&](const gesture_class& c) { return c.name == name; });
+    commit(std::move(next));
     file_.forget(name);  // also without a file to save, where nothing else would drop its text
-    changed();
     return sdk::http_response::json({{"deleted", name}});
   });
   rest().add("POST", "/api/templates/{name}/examples", true, [this](const sdk::http_request& r) {
     const std::string name(r.param("name"));
     find_class(name);
-    gesture_example e = example_from_body(object_body(r), "example", 0);
+    check_room(classes_, name, 1);
+    gesture_example e = example_from_body(r.json_object(), "example", 0);
     add_example(name, std::move(e));
     return sdk::http_response::json(class_to_json(find_class(name), false), 201);
   });
   // POST /api/recordings {"template": name, "mode": "next" | "manual"}.
   rest().add("POST", "/api/recordings", true, [this](const sdk::http_request& r) {
-    const nlohmann::json body = object_body(r);
+    const nlohmann::json body = r.json_object();
     if (recording_) throw sdk::http_error(409, "recording in progress", recording_->template_name);
     if (!body.contains("template") || !body.at("template").is_string())
       throw sdk::http_error(422, "invalid recording", "template: is required (a string)");
@@ -326,14 +449,20 @@ void recognizer_stage::add_routes() {
     if (!valid_class_name(name))
       throw sdk::http_error(422, "invalid recording",
                             "template: must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
-    const std::string mode = body.value("mode", "next");
-    if (mode != "next" && mode != "manual")
+    const nlohmann::json mode_value = body.contains("mode") ? body.at("mode") : nlohmann::json("next");
+    if (mode_value != "next" && mode_value != "manual")
       throw sdk::http_error(422, "invalid recording", "mode: must be \"next\" or \"manual\"");
+    check_room(classes_, name, 1);  // a recording that could not be kept is refused now
+    const std::string mode = mode_value.get<std::string>();
     recording_ = recording{name, mode == "manual", {}};
+    abandoned_.reset();
     return sdk::http_response::json({{"recording", {{"template", name}, {"mode", mode}}}}, 202);
   });
   rest().add("POST", "/api/recordings/stop", true, [this](const sdk::http_request&) {
-    if (!recording_) throw sdk::http_error(409, "no recording in progress");
+    if (!recording_) {
+      if (abandoned_) throw sdk::http_error(409, "recording abandoned", *abandoned_);
+      throw sdk::http_error(409, "no recording in progress");
+    }
     recording rec = std::move(*recording_);
     recording_.reset();
     if (!rec.manual) return sdk::http_response::json({{"stopped", rec.template_name}, {"example", nullptr}});
@@ -385,7 +514,20 @@ void recognizer_stage::emit(const gesture_report& r) {
 mar_status recognizer_stage::process(const mar_message& m) {
   if (m.type != MAR_MSG_MOTION || m.as.motion == nullptr) return MAR_DROPPED;
   const motion_frame f = frame_from_motion(*m.as.motion);
-  if (recording_ && recording_->manual) recording_->frames.push_back(f);
+  if (recording_ && recording_->manual) {
+    if (recording_->frames.size() < settings_.limits.samples_per_example) {
+      recording_->frames.push_back(f);
+    } else {
+      // A recording nobody stopped: dropped rather than grown without end.
+      abandoned_ = fmt::format(
+          "the recording of \"{}\" passed {} samples (limits.samples_per_example) and "
+          "was dropped",
+          recording_->template_name, settings_.limits.samples_per_example);
+      host().warn(*abandoned_);
+      host().count("recordings_abandoned");
+      recording_.reset();
+    }
+  }
   bool recorded = false;  // the gesture just ended became a recording's example
   for (const gesture_report& r : live_->push(f)) {
     if (r.kind == MAR_GESTURE_END && recording_ && !recording_->manual && r.sample) {
@@ -393,9 +535,16 @@ mar_status recognizer_stage::process(const mar_message& m) {
       e.sample = *r.sample;
       const std::string name = recording_->template_name;
       recording_.reset();
-      add_example(name, std::move(e));
       recorded = true;
-      host().info(fmt::format("recorded an example of \"{}\"", name));
+      try {
+        add_example(name, std::move(e));
+        host().info(fmt::format("recorded an example of \"{}\"", name));
+      } catch (const sdk::http_error& x) {
+        host().warn(fmt::format("the recorded example of \"{}\" was not kept: {} ({})", name, x.error_text(),
+                                x.detail().is_string() ? x.detail().get<std::string>() : std::string()));
+      } catch (const std::exception& x) {
+        host().error(fmt::format("the recorded example of \"{}\" could not be saved: {}", name, x.what()));
+      }
     }
     emit(r);
     if (r.kind == MAR_GESTURE_RECOGNIZED && r.sample && !recorded &&
@@ -415,13 +564,20 @@ std::string recognizer_stage::fresh_example_id(const gesture_class& c, char pref
 }
 
 void recognizer_stage::adopt(const gesture_report& r) {
-  gesture_class& c = find_class(r.name);
+  std::vector<gesture_class> next = classes_;
+  gesture_class* c = find_in(next, r.name);
+  if (!c) return;
   gesture_example e;
-  e.id = fresh_example_id(c, 'a');
+  e.id = fresh_example_id(*c, 'a');
   e.sample = *r.sample;
-  adopt_recognition(c, std::move(e), settings_.training, settings_.dtw);
+  adopt_recognition(*c, std::move(e), settings_.training, settings_.dtw);
+  try {
+    commit(std::move(next));
+  } catch (const std::exception& x) {
+    host().warn(fmt::format("a recognition of \"{}\" was not adopted: {}", r.name, x.what()));
+    return;
+  }
   host().debug(fmt::format("kept a recognition of \"{}\" as a recent example", r.name));
-  changed();
 }
 
 void recognizer_stage::stop() {

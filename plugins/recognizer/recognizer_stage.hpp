@@ -41,10 +41,22 @@ class recognizer_stage final : public sdk::stage {
   // A new example id ("e12"; "a12" for an adapted one) that class c does not hold yet.
   std::string fresh_example_id(const gesture_class& c, char prefix);
   void save();
-  void changed();
+  // Copies the store file aside (its name ends in .unreadable-<UTC time>) before it is rewritten
+  // without the entries that did not read.
+  void keep_unreadable_store();
+  // Makes `next` the classes: written to the store first, so a write that fails (throws) leaves
+  // memory as the disk.
+  void commit(std::vector<gesture_class> next);
   gesture_example example_from_body(const nlohmann::json& body, const std::string& path,
                                     std::size_t index) const;
   gesture_class& find_class(const std::string& name);
+  // Throw a 422 naming the limit (settings_.limits) that `classes` with `adding` more examples of
+  // class `name`, an example of `samples` samples, or a request of `examples` would pass.
+  void check_room(const std::vector<gesture_class>& classes, const std::string& name,
+                  std::size_t adding) const;
+  void check_length(std::size_t samples, const std::string& path) const;
+  void check_request(std::size_t examples) const;
+  // Adds one example of the user's to class `name` (made if absent), retrains it and commits.
   void add_example(const std::string& name, gesture_example e);
   void add_routes();
   static size_t describe_state(const mar_stage* stage, char* buffer, size_t size);
@@ -61,6 +73,8 @@ class recognizer_stage final : public sdk::stage {
     std::vector<motion_frame> frames;
   };
   std::optional<recording> recording_;
+  std::optional<std::string> abandoned_;  // why the last recording ended without an example
+  std::vector<std::string> unreadable_;   // store entries that did not read at start
   std::size_t next_example_ = 1;
   mar_state_extension state_ext_{};
 };

@@ -1,5 +1,6 @@
 #include "settings.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace marionette::recognizer {
@@ -60,7 +61,7 @@ void check_keys(const nlohmann::json& j, const std::string& path, std::initializ
 recognizer_settings parse_settings(const nlohmann::json& params) {
   if (!params.is_object()) bad_setting("params", "must be an object");
   check_keys(params, "",
-             {"features", "segmentation", "dtw", "training", "recognition", "early", "store_file",
+             {"features", "segmentation", "dtw", "training", "recognition", "early", "limits", "store_file",
               "initial_templates"});
   recognizer_settings s;
 
@@ -157,6 +158,18 @@ recognizer_settings parse_settings(const nlohmann::json& params) {
   s.early.interval = number(e, "interval", s.early.interval, "early.", 0.0);
   s.early.min_progress = number(e, "min_progress", s.early.min_progress, "early.", 0.0, 1.0);
 
+  const auto& l = object_at(params, "limits", "");
+  check_keys(l, "limits.", {"classes", "examples_per_class", "samples_per_example", "examples_per_request"});
+  const auto count = [&](const char* key, std::size_t fallback, double min) {
+    const double x = number(l, key, static_cast<double>(fallback), "limits.", min, 1e5);
+    if (x != std::floor(x)) bad_setting(std::string("limits.") + key, "must be an integer");
+    return static_cast<std::size_t>(x);
+  };
+  s.limits.classes = count("classes", s.limits.classes, 1);
+  s.limits.examples_per_class = count("examples_per_class", s.limits.examples_per_class, 1);
+  s.limits.samples_per_example = count("samples_per_example", s.limits.samples_per_example, 3);
+  s.limits.examples_per_request = count("examples_per_request", s.limits.examples_per_request, 1);
+
   s.store_file = text(params, "store_file", s.store_file, "", {});
   if (s.store_file.empty() || s.store_file.find('/') != std::string::npos || s.store_file[0] == '.')
     bad_setting("store_file", "must be a plain file name");
@@ -201,6 +214,11 @@ nlohmann::json settings_to_json(const recognizer_settings& s) {
            {{"enabled", s.early.enabled},
             {"interval", s.early.interval},
             {"min_progress", s.early.min_progress}}},
+          {"limits",
+           {{"classes", s.limits.classes},
+            {"examples_per_class", s.limits.examples_per_class},
+            {"samples_per_example", s.limits.samples_per_example},
+            {"examples_per_request", s.limits.examples_per_request}}},
           {"store_file", s.store_file},
           {"initial_templates", s.initial_templates}};
 }

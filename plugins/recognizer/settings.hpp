@@ -19,6 +19,16 @@ struct early_settings {
   double min_progress = 0.2;  // no partial before the leading template is this far matched
 };
 
+// What REST may put in the store (docs/recognizer.md, "Limits"). Training a class costs one DTW
+// per pair of its examples, so these counts bound the work one request can cause on the
+// pipeline thread; a request over one is refused (422) naming the limit.
+struct store_limits {
+  std::size_t classes = 64;
+  std::size_t examples_per_class = 32;     // the user's own (adapted ones: training.recent_examples)
+  std::size_t samples_per_example = 2000;  // motion samples of a posted or recorded example, feature rows
+  std::size_t examples_per_request = 256;  // in one request (an import of several classes)
+};
+
 struct recognizer_settings {
   feature_settings features;
   segmentation_settings segmentation;
@@ -26,6 +36,7 @@ struct recognizer_settings {
   training_settings training;
   classifier_settings classifier;  // its dtw is kept equal to `dtw`
   early_settings early;
+  store_limits limits;
   std::string store_file = "templates.json";  // inside the stage's data dir
   // A template export (GET /api/templates?export=1) that seeds a data dir with no store file yet;
   // "" = start empty. Relative paths are from the daemon's working directory.

@@ -1,9 +1,11 @@
 #include "template_store.hpp"
 
 #include <marionette/atomic_file.hpp>
+#include <marionette/json_limits.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -19,10 +21,19 @@ nlohmann::json number_or_null(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
 }
 
-double number_field(const nlohmann::json& j, const char* key, const std::string& path, double fallback) {
+// A number within +-max_stored_magnitude (and >= `min`).
+double bounded(const nlohmann::json& v, const std::string& path, double min = -max_stored_magnitude) {
+  if (!v.is_number()) bad_field(path, "must be a number");
+  const double x = v.get<double>();
+  if (!(x >= min && x <= max_stored_magnitude))
+    bad_field(path, min == 0.0 ? "must be a number from 0 to 1e6" : "must be a number from -1e6 to 1e6");
+  return x;
+}
+
+double number_field(const nlohmann::json& j, const char* key, const std::string& path, double fallback,
+                    double min = -max_stored_magnitude) {
   if (!j.contains(key) || j.at(key).is_null()) return fallback;
-  if (!j.at(key).is_number()) bad_field(path + "." + key, "must be a number");
-  return j.at(key).get<double>();
+  return bounded(j.at(key), path + "." + key, min);
 }
 
 std::vector<double> vector_field(const nlohmann::json& j, const char* key, const std::string& path,
@@ -34,7 +45,7 @@ std::vector<double> vector_field(const nlohmann::json& j, const char* key, const
     bad_field(path + "." + key, "must be an array of " + std::to_string(size) + " numbers");
   for (const auto& x : v) {
     if (!x.is_number()) bad_field(path + "." + key, "must hold numbers only");
-    out.push_back(x.get<double>());
+    out.push_back(bounded(x, path + "." + key));
   }
   return out;
 }
@@ -42,8 +53,11 @@ std::vector<double> vector_field(const nlohmann::json& j, const char* key, const
 }  // namespace
 
 bool valid_class_name(const std::string& name) {
-  static const std::regex pattern("^[A-Za-z0-9._-]{1,64}$");
-  return std::regex_match(name, pattern);
+  if (name.empty() || name.size() > 64) return false;
+  return std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' ||
+           c == '_' || c == '-';
+  });
 }
 
 nlohmann::json example_to_json(const gesture_example& e) {
@@ -93,7 +107,7 @@ gesture_example example_from_json(const nlohmann::json& j, const std::string& pa
     for (std::size_t d = 0; d < dims; ++d) {
       if (!r[d].is_number()) bad_field(rp, "must hold numbers only");
       row[d] = r[d].get<double>();
-      if (!std::isfinite(row[d])) bad_field(rp, "must hold finite numbers");
+      if (!(std::fabs(row[d]) <= max_stored_magnitude)) bad_field(rp, "must hold numbers from -1e6 to 1e6");
     }
     s.features.values.insert(s.features.values.end(), row.begin(), row.end());
   }
@@ -102,11 +116,11 @@ gesture_example example_from_json(const nlohmann::json& j, const std::string& pa
     for (std::size_t i = 1; i < s.features.t.size(); ++i)
       if (s.features.t[i] < s.features.t[i - 1]) bad_field(path + ".t", "must not decrease");
   } else {
-    const double duration = number_field(j, "duration", path, 0.0);
+    const double duration = number_field(j, "duration", path, 0.0, 0.0);
     for (std::size_t i = 0; i < rows.size(); ++i)
       s.features.t.push_back(duration * static_cast<double>(i) / static_cast<double>(rows.size() - 1));
   }
-  set_padding(s, number_field(j, "lead", path, 0.0), number_field(j, "trail", path, 0.0));
+  set_padding(s, number_field(j, "lead", path, 0.0, 0.0), number_field(j, "trail", path, 0.0, 0.0));
   s.amplitude = number_field(j, "amplitude", path, not_a_number);
   if (j.contains("orientation") && !j.at("orientation").is_null()) {
     const auto o = vector_field(j, "orientation", path, 3);
@@ -176,9 +190,7 @@ gesture_class class_from_json(const nlohmann::json& j, std::size_t dims) {
     c.examples.push_back(std::move(e));
   }
   if (j.contains("threshold") && !j.at("threshold").is_null()) {
-    if (!j.at("threshold").is_number() || j.at("threshold").get<double>() < 0)
-      bad_field("threshold", "must be a number >= 0");
-    c.threshold = j.at("threshold").get<double>();
+    c.threshold = bounded(j.at("threshold"), "threshold", 0.0);
     c.threshold_fixed = !j.contains("threshold_rule") || j.at("threshold_rule") == "fixed";
     if (j.contains("threshold_rule") && j.at("threshold_rule").is_string())
       c.threshold_rule = j.at("threshold_rule").get<std::string>();
@@ -191,7 +203,7 @@ gesture_class class_from_json(const nlohmann::json& j, std::size_t dims) {
           c.templates.push_back(k);
           found = true;
         }
-      if (!found) bad_field("templates", "names an unknown example " + id.dump());
+      if (!found) bad_field("templates", "names an unknown example " + sdk::describe_json(id));
     }
   }
   return c;
@@ -207,8 +219,8 @@ std::vector<gesture_class> store_from_json(const nlohmann::json& j, std::size_t 
   if (!j.is_object() || !j.contains("classes") || !j.at("classes").is_array())
     bad_field("classes", "must be an array");
   if (j.contains("dims") && j.at("dims") != dims)
-    bad_field("dims", "the set has " + j.at("dims").dump() + " feature dimensions, this recognizer " +
-                          std::to_string(dims));
+    bad_field("dims", "the set has " + sdk::describe_json(j.at("dims")) +
+                          " feature dimensions, this recognizer " + std::to_string(dims));
   std::vector<gesture_class> out;
   const auto& list = j.at("classes");
   for (std::size_t i = 0; i < list.size(); ++i) {
@@ -230,12 +242,46 @@ std::vector<gesture_class> load_store(const std::filesystem::path& file, std::si
   std::stringstream text;
   text << in.rdbuf();
   try {
-    return store_from_json(nlohmann::json::parse(text.str()), dims);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(file.string() + ": " + e.what());
-  } catch (const std::invalid_argument& e) {
+    return store_from_json(sdk::parse_json(text.str()), dims);
+  } catch (const std::exception& e) {  // parse_error, json_too_deep, invalid_argument
     throw std::runtime_error(file.string() + ": " + e.what());
   }
+}
+
+store_contents read_store(const std::filesystem::path& file, std::size_t dims) {
+  store_contents out;
+  std::ifstream in(file);
+  if (!in) return out;
+  std::stringstream text;
+  text << in.rdbuf();
+  nlohmann::json doc;
+  try {
+    doc = sdk::parse_json(text.str());
+    if (!doc.is_object() || !doc.contains("classes") || !doc.at("classes").is_array())
+      bad_field("classes", "must be an array");
+    if (doc.contains("dims") && doc.at("dims") != dims)
+      bad_field("dims", "the set has " + sdk::describe_json(doc.at("dims")) +
+                            " feature dimensions, this recognizer " + std::to_string(dims));
+  } catch (const std::exception& e) {
+    out.unreadable.push_back(e.what());
+    return out;
+  }
+  const auto& list = doc.at("classes");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const auto& item = list[i];
+    std::string where = "classes[" + std::to_string(i) + "]";
+    if (item.is_object() && item.contains("name") && item.at("name").is_string())
+      where += " (" + sdk::describe_json(item.at("name")) + ")";
+    try {
+      gesture_class c = class_from_json(item, dims);
+      for (const auto& other : out.classes)
+        if (other.name == c.name) bad_field("name", "duplicate class \"" + c.name + "\"");
+      out.classes.push_back(std::move(c));
+    } catch (const std::exception& e) {
+      out.unreadable.push_back(where + ": " + e.what());
+    }
+  }
+  return out;
 }
 
 std::string template_file::text(const std::vector<gesture_class>& classes) {

@@ -16,6 +16,10 @@ namespace marionette::recognizer {
 // Valid class names: 1 to 64 of A-Z a-z 0-9 . _ - (they appear in URLs and file contents).
 bool valid_class_name(const std::string& name);
 
+// The largest magnitude a stored number may have (features, offsets, scales, durations): far
+// beyond any real gesture's, and far enough below overflow that sums of squares stay finite.
+inline constexpr double max_stored_magnitude = 1e6;
+
 nlohmann::json example_to_json(const gesture_example& e);
 // Throws std::invalid_argument with the field's path ("examples[2].features") and the reason.
 gesture_example example_from_json(const nlohmann::json& j, const std::string& path, std::size_t dims);
@@ -30,6 +34,16 @@ std::vector<gesture_class> store_from_json(const nlohmann::json& j, std::size_t 
 
 // Reads a store's file: a missing file is an empty set; errors name the file and the field.
 std::vector<gesture_class> load_store(const std::filesystem::path& file, std::size_t dims);
+
+// What a store file held, read leniently: the classes that read, and for each part that did not
+// (a class, or the whole file) what was wrong, naming the class and the field.
+struct store_contents {
+  std::vector<gesture_class> classes;
+  std::vector<std::string> unreadable;
+};
+// A missing file is an empty set; a class that does not read is left out and reported, so one bad
+// entry never costs the others.
+store_contents read_store(const std::filesystem::path& file, std::size_t dims);
 
 // The store's file as a stage keeps it, rewritten after every edit. An example never changes once
 // made, so the JSON text of each one is kept between saves and an edit serialises only its new

@@ -287,7 +287,7 @@ TEST(RecognizerStage, RestErrorsSayWhy) {
   EXPECT_EQ(r.body, nlohmann::json({{"error", "unknown template"}, {"detail", "nope"}}));
   EXPECT_EQ(s.request("DELETE", "/api/templates/{name}", "", "nope").status, 404);
   EXPECT_EQ(s.request("PUT", "/api/templates/{name}", R"({"threshold": -1})", "wave").body["detail"],
-            "threshold: must be a number >= 0 or null");
+            "threshold: must be a number from 0 to 1e6, or null");
   r = s.request("POST", "/api/recordings/stop");
   EXPECT_EQ(r.status, 409);
   EXPECT_EQ(r.body["error"], "no recording in progress");

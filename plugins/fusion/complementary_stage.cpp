@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <marionette/atomic_file.hpp>
+#include <marionette/json_limits.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -59,7 +60,7 @@ void complementary_stage::load_bias() {
   try {
     std::stringstream text;
     text << in.rdbuf();
-    const nlohmann::json j = nlohmann::json::parse(text.str());
+    const nlohmann::json j = sdk::parse_json(text.str());
     const auto& b = j.at("bias_rads");
     const vec3 bias{b.at(0).get<double>(), b.at(1).get<double>(), b.at(2).get<double>()};
     const double sigma = j.at("sigma_rads").get<double>();
@@ -98,9 +99,15 @@ mar_status complementary_stage::process(const mar_message& message) {
     host().count("dropped", "out_of_range");
     return MAR_DROPPED;
   }
-  if (have_t_ && !(in.t > last_t_)) {
+  if (have_t_ && in.t == last_t_) {
     host().count("dropped", "time_not_increasing");
     return MAR_DROPPED;
+  }
+  if (have_t_ && in.t < last_t_) {
+    // The sensor stage passes an earlier time only when it took up its clock again after a jump
+    // (sample_checker's resync): a new timeline, not a sample to drop for good.
+    engine_.restart_clock();
+    host().count("time_restarts");
   }
   last_t_ = in.t;
   have_t_ = true;

@@ -33,6 +33,9 @@ class fusion_engine {
   const paper_filter* paper() const { return paper_.get(); }
   uint64_t samples() const { return samples_; }
   void reset();
+  // The next sample starts a new timeline (its time is earlier than the last one's): it is
+  // fused with no time step, the orientation kept.
+  void restart_clock() { have_t_ = false; }
 
  private:
   fusion_settings settings_;

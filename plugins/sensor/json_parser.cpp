@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <marionette/json_limits.hpp>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -100,7 +101,7 @@ void json_parser::reset() {
 void json_parser::parse_line(std::string_view line, double host_t, sample_receiver& out) {
   std::size_t first = line.find_first_not_of(" \t");
   if (first == std::string_view::npos || line[first] == '#') return;
-  const json object = json::parse(line, nullptr, /*allow_exceptions=*/false);
+  const json object = sdk::parse_json_or_discarded(line);
   raw_sample raw;
   if (object.is_discarded() || !read_sample(object, raw)) return out.on_drop(drop_reason::malformed);
   deliver(raw, host_t, out);

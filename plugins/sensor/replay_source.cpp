@@ -30,6 +30,9 @@ class collector final : public sample_receiver {
   void on_garbage(uint64_t bytes) override {
     if (drops_) drops_->on_garbage(bytes);
   }
+  void on_resync() override {
+    if (drops_) drops_->on_resync();
+  }
 
  private:
   std::vector<mar_imu_sample>& samples_;

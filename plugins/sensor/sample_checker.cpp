@@ -34,6 +34,7 @@ void sample_checker::reset() {
   last_t_ = 0.0;
   last_seq_ = 0;
   last_buttons_ = 0;
+  run_ = 0;
 }
 
 void sample_checker::check(raw_sample& raw, double host_t, sample_receiver& out) {
@@ -56,7 +57,13 @@ void sample_checker::check(raw_sample& raw, double host_t, sample_receiver& out)
 
   if (!is_finite(raw)) return out.on_drop(drop_reason::not_finite);
   if (!is_in_range(s)) return out.on_drop(drop_reason::out_of_range);
-  if (!is_in_order(s.t)) return out.on_drop(drop_reason::time_backwards);
+  if (is_in_order(s.t)) {
+    run_ = 0;
+  } else if (completes_resync(s.t)) {
+    out.on_resync();
+  } else {
+    return out.on_drop(drop_reason::time_backwards);
+  }
   track_sequence(raw, out);
   apply_button_edges(s);
   has_previous_ = true;
@@ -85,6 +92,15 @@ bool sample_checker::is_in_range(const mar_imu_sample& s) const {
 
 // Equal times pass (a sensor with a coarse clock may stamp two samples alike); earlier ones don't.
 bool sample_checker::is_in_order(double t) const { return !has_previous_ || t >= last_t_; }
+
+bool sample_checker::completes_resync(double t) {
+  const bool continues = run_ > 0 && t >= run_t_ && t - run_t_ <= resync_step;
+  run_ = continues ? run_ + 1 : 1;
+  run_t_ = t;
+  if (run_ < resync_run) return false;
+  run_ = 0;
+  return true;
+}
 
 // The sensor's own sequence number is kept and its gaps counted; without one, the source counts.
 void sample_checker::track_sequence(raw_sample& raw, sample_receiver& out) {

@@ -51,11 +51,22 @@ class sample_receiver {
   virtual void on_sequence_gap(uint64_t missing) = 0;
   // Bytes skipped by a binary decoder while looking for the next frame.
   virtual void on_garbage(uint64_t bytes) { (void)bytes; }
+  // The source's clock was taken up again at an earlier time (sample_checker::resync_run).
+  virtual void on_resync() {}
 };
 
 // Turns raw samples of one source into validated mar_imu_samples. Not thread-safe: one per source.
+//
+// Time must not go backwards, but one sample stamped far ahead (a glitch, or a datagram a stranger
+// sent) must not stop the source for good: when `resync_run` samples in a row are earlier than the
+// last accepted one yet in order among themselves (each at most `resync_step` s after the one
+// before), the clock is taken up at the newest of them. Those before it were dropped as
+// time_backwards; the resync is counted.
 class sample_checker {
  public:
+  static constexpr unsigned resync_run = 3;
+  static constexpr double resync_step = 1.0;  // s
+
   explicit sample_checker(const range_limits& limits = {});
 
   // Validates raw (received at host time host_t) and passes it to out, or reports the drop.
@@ -68,6 +79,8 @@ class sample_checker {
   bool is_finite(const raw_sample& raw) const;
   bool is_in_range(const mar_imu_sample& s) const;
   bool is_in_order(double t) const;
+  // A sample out of order: true when it completes a run that agrees (the clock is then resynced).
+  bool completes_resync(double t);
   void track_sequence(raw_sample& raw, sample_receiver& out);
   void apply_button_edges(mar_imu_sample& s);
 
@@ -79,6 +92,8 @@ class sample_checker {
   uint64_t last_seq_ = 0;
   uint64_t running_seq_ = 0;
   uint32_t last_buttons_ = 0;
+  unsigned run_ = 0;    // out-of-order samples in a row that agree with each other
+  double run_t_ = 0.0;  // the time of the last of them
 };
 
 }  // namespace marionette::sensor

@@ -83,4 +83,6 @@ void source_stage::on_sequence_gap(uint64_t missing) {
 
 void source_stage::on_garbage(uint64_t bytes) { host().count("garbage_bytes", nullptr, bytes); }
 
+void source_stage::on_resync() { host().count("time_resyncs"); }
+
 }  // namespace marionette::sensor

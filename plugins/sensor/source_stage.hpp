@@ -59,7 +59,8 @@ class io_thread {
 };
 
 // Base of the sensor stages: forwards parsed samples to the host (and the recorder), counts
-// drops per reason ("dropped"), "sequence_gaps", "sequence_missing" and "garbage_bytes", and
+// drops per reason ("dropped"), "sequence_gaps", "sequence_missing", "garbage_bytes" and
+// "time_resyncs" (the clock taken up again after a jump, sample_checker), and
 // sets the "connected" gauge. Its sample_receiver functions run on the stage's I/O thread;
 // everything they call on the host is [any-thread], and the recorder is thread-safe.
 class source_stage : public sdk::stage, protected sample_receiver {
@@ -85,6 +86,7 @@ class source_stage : public sdk::stage, protected sample_receiver {
   void on_drop(drop_reason reason) override;
   void on_sequence_gap(uint64_t missing) override;
   void on_garbage(uint64_t bytes) override;
+  void on_resync() override;
 
  private:
   source_settings settings_;

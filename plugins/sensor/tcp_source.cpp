@@ -18,6 +18,7 @@ tcp_source::tcp_source(sdk::host_ref host, const nlohmann::json& params)
       reconnect_min_(params.value("reconnect_min_s", 0.1)),
       reconnect_max_(params.value("reconnect_max_s", 5.0)),
       timeout_(params.value("timeout_s", 5.0)),
+      replace_silent_(params.value("replace_silent_s", 1.0)),
       acceptor_(io_.context()),
       socket_(io_.context()),
       timer_(io_.context()),
@@ -29,6 +30,7 @@ tcp_source::tcp_source(sdk::host_ref host, const nlohmann::json& params)
   if (!(reconnect_min_ > 0.0)) throw sdk::bad_params("reconnect_min_s: must be > 0");
   if (reconnect_max_ < reconnect_min_) throw sdk::bad_params("reconnect_max_s: must be >= reconnect_min_s");
   if (!(timeout_ >= 0.0)) throw sdk::bad_params("timeout_s: must be >= 0");
+  if (!(replace_silent_ >= 0.0)) throw sdk::bad_params("replace_silent_s: must be >= 0");
 }
 
 tcp_source::~tcp_source() { io_.stop(); }
@@ -68,7 +70,22 @@ void tcp_source::do_accept() {
     if (ec == asio::error::operation_aborted) return;
     if (!ec) {
       if (socket_.is_open()) {
-        host().info("a new sensor connection replaces the current one");
+        const std::chrono::duration<double> silent = std::chrono::steady_clock::now() - last_read_;
+        if (silent.count() < replace_silent_) {
+          host().count("connections_refused");
+          if (!refusal_logged_) {
+            boost::system::error_code ignored;
+            const auto peer = socket.remote_endpoint(ignored);
+            host().warn("refused a second connection from " + peer.address().to_string() +
+                        " while the sensor streams (replace_silent_s)");
+            refusal_logged_ = true;
+          }
+          boost::system::error_code ignored;
+          socket.close(ignored);
+          return do_accept();
+        }
+        host().info("a new sensor connection replaces the current one, silent for " +
+                    std::to_string(silent.count()) + " s");
         end_session(session_);
       }
       host().count("connections");
@@ -116,6 +133,9 @@ void tcp_source::begin_session(tcp::socket socket) {
   boost::system::error_code ignored;
   socket_.set_option(tcp::no_delay(true), ignored);
   parser_->reset();
+  opening_.clear();
+  deciding_ = true;
+  refusal_logged_ = false;
   set_connected(true);
   last_read_ = std::chrono::steady_clock::now();
   do_read(++session_);
@@ -139,16 +159,45 @@ void tcp_source::arm_idle_timer(uint64_t session) {
 }
 
 void tcp_source::do_read(uint64_t session) {
-  socket_.async_read_some(asio::buffer(buffer_),
-                          [this, session](boost::system::error_code ec, std::size_t n) {
-                            if (session != session_) return;  // a replaced connection
-                            if (n > 0) {
-                              last_read_ = std::chrono::steady_clock::now();
-                              parser_->feed(std::string_view(buffer_.data(), n), host().now(), *this);
-                            }
-                            if (ec) return end_session(session);
-                            do_read(session);
-                          });
+  socket_.async_read_some(
+      asio::buffer(buffer_), [this, session](boost::system::error_code ec, std::size_t n) {
+        if (session != session_) return;  // a replaced connection
+        if (n > 0) {
+          last_read_ = std::chrono::steady_clock::now();
+          std::string_view bytes(buffer_.data(), n);
+          if (deciding_) {
+            opening_.append(bytes);
+            const opening kind = classify_opening(opening_);
+            if (kind == opening::http) {
+              host().count("dropped", "http_request");
+              host().warn("closed a connection that sent an HTTP request to the sensor port");
+              return end_session(session);
+            }
+            if (kind == opening::undecided) return do_read(session);
+            deciding_ = false;
+            bytes = opening_;
+          }
+          parser_->feed(bytes, host().now(), *this);
+          if (bytes.data() == opening_.data()) opening_.clear();
+        }
+        if (ec) return end_session(session);
+        do_read(session);
+      });
+}
+
+tcp_source::opening tcp_source::classify_opening(std::string_view bytes) {
+  // An HTTP/1.x request line starts with a method and a space; no sensor format does (csv and
+  // json lines begin with a digit, a header name or '{', binary frames with their magic byte).
+  static constexpr std::string_view methods[] = {"GET ",     "POST ",  "PUT ",     "DELETE ", "HEAD ",
+                                                 "OPTIONS ", "PATCH ", "CONNECT ", "TRACE "};
+  bool could_be = false;
+  for (std::string_view m : methods) {
+    const std::size_t n = std::min(m.size(), bytes.size());
+    if (bytes.substr(0, n) != m.substr(0, n)) continue;
+    if (bytes.size() >= m.size()) return opening::http;
+    could_be = true;
+  }
+  return could_be ? opening::undecided : opening::sensor;
 }
 
 void tcp_source::end_session(uint64_t session) {

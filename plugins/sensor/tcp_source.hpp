@@ -14,10 +14,14 @@
 
 namespace marionette::sensor {
 
-// One sensor at a time: in listen mode a new connection replaces the current one (a sensor that
-// lost Wi-Fi reconnects before the old socket times out). A connection silent for timeout_s is
-// closed (counted in "timeouts"); in connect mode the stage then reconnects. All socket work runs on the
-// stage's I/O thread; start/stop on the main thread.
+// One sensor at a time. In listen mode a new connection is refused while the current one streams
+// ("connections_refused"): a stranger cannot take the sensor's place. It replaces the current one
+// only once that has sent nothing for replace_silent_s (a sensor that lost Wi-Fi reconnects
+// before its old socket times out). A connection whose first bytes are an HTTP request line (a
+// web page posting to the port) is closed and counted as dropped "http_request": its headers
+// and body are never read as samples. A connection silent for timeout_s is closed (counted in
+// "timeouts"); in connect mode the stage then reconnects. All socket work runs on the stage's
+// I/O thread; start/stop on the main thread.
 class tcp_source final : public source_stage {
  public:
   static constexpr sdk::stage_info info{
@@ -29,6 +33,7 @@ class tcp_source final : public source_stage {
       R"("listen": {"type": "string", "default": "", "description": "host:port to accept a sensor on"},)"
       R"("connect": {"type": "string", "default": "", "description": "host:port of a sensor's server to connect to"},)"
       R"("timeout_s": {"type": "number", "minimum": 0, "default": 5, "description": "close a connection silent for this long, s; 0 = never"},)"
+      R"("replace_silent_s": {"type": "number", "minimum": 0, "default": 1, "description": "listen: a new connection replaces the current one only when that one has sent nothing for this long, s (0: always); otherwise it is refused"},)"
       R"("reconnect_min_s": {"type": "number", "exclusiveMinimum": 0, "default": 0.1, "description": "first reconnect delay, s"},)"
       R"("reconnect_max_s": {"type": "number", "exclusiveMinimum": 0, "default": 5, "description": "reconnect delay cap, s; the delay doubles up to it"},)" MARIONETTE_SENSOR_COMMON_PROPERTIES
       "}}",
@@ -50,6 +55,10 @@ class tcp_source final : public source_stage {
   void schedule_reconnect();
   void begin_session(boost::asio::ip::tcp::socket socket);
   void do_read(uint64_t session);
+  // While a connection's first bytes could still begin an HTTP request line: true when they do
+  // (the connection is then closed), false when they cannot (they are parsed as samples).
+  enum class opening { undecided, http, sensor };
+  opening classify_opening(std::string_view bytes);
   void arm_idle_timer(uint64_t session);
   void end_session(uint64_t session);
 
@@ -58,6 +67,7 @@ class tcp_source final : public source_stage {
   double reconnect_min_;
   double reconnect_max_;
   double timeout_;
+  double replace_silent_;
   double backoff_ = 0.0;
   std::atomic<uint16_t> local_port_{0};
 
@@ -72,6 +82,9 @@ class tcp_source final : public source_stage {
   uint64_t session_ = 0;  // bumped per connection, so stale handlers of a replaced one are ignored
   std::unique_ptr<sample_parser> parser_;
   std::array<char, 4096> buffer_{};
+  std::string opening_;    // the first bytes of the connection, while it is undecided
+  bool deciding_ = false;  // the opening is not classified yet
+  bool refusal_logged_ = false;
 };
 
 }  // namespace marionette::sensor

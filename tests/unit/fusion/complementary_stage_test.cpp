@@ -195,6 +195,25 @@ TEST(FusionStage, DropsNonFiniteAndNonIncreasingSamples) {
   stage->destroy(stage);
 }
 
+TEST(FusionStage, AnEarlierTimeStartsANewTimelineInsteadOfStoppingTheStage) {
+  // What the sensor stage passes after it took up a clock that had jumped ahead.
+  test_host host;
+  mar_error error{};
+  mar_stage* stage = create(host, "{}", &error);
+  synthetic_imu imu(23);
+  const auto s = imu.at({});
+  EXPECT_EQ(send(stage, imu_sample(1.0, s)), MAR_OK);
+  EXPECT_EQ(send(stage, imu_sample(1e15, s)), MAR_OK);
+  EXPECT_EQ(send(stage, imu_sample(1.01, s)), MAR_OK);
+  EXPECT_EQ(send(stage, imu_sample(1.02, s)), MAR_OK);
+  ASSERT_EQ(host.motions.size(), 4u);
+  EXPECT_EQ(host.motions.back().t, 1.02);
+  EXPECT_EQ(host.counted, (std::vector<std::string>{"time_restarts/"}));
+  // The orientation carried across the restart: the hand did not move.
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(host.motions[3].q[k], host.motions[0].q[k], 1e-6) << k;
+  stage->destroy(stage);
+}
+
 TEST(FusionStage, GyroBiasIsSavedAndRestored) {
   const auto dir = fresh_dir("fusion-bias");
   const mf::vec3 bias{0.012, -0.008, 0.005};

@@ -73,9 +73,10 @@ TEST(SensorTcp, ListenReceivesSamplesAndCountsGarbage) {
   EXPECT_TRUE(host.wait_for([&] { return host.gauge("connected") == 0.0; }));
 }
 
-TEST(SensorTcp, NewConnectionReplacesTheOldOneWithFreshState) {
+TEST(SensorTcp, ANewConnectionReplacesASilentOneWithFreshState) {
   test_host host;
-  stage_handle stage(host, "sensor.tcp", {{"listen", "127.0.0.1:0"}, {"format", "json"}});
+  stage_handle stage(host, "sensor.tcp",
+                     {{"listen", "127.0.0.1:0"}, {"format", "json"}, {"replace_silent_s", 0.05}});
   ASSERT_EQ(stage.start(), MAR_OK) << stage.error().message;
   const uint16_t port = stage.object<tcp_source>().local_port();
   asio::io_context io;
@@ -83,7 +84,8 @@ TEST(SensorTcp, NewConnectionReplacesTheOldOneWithFreshState) {
   asio::write(first,
               asio::buffer(std::string(R"({"t":5,"gyro":[0,0,0],"accel":[0,0,9.8],"buttons":1})") + "\n"));
   ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == 1; }));
-  tcp::socket second = connect_to(io, port);  // the sensor rebooted: its clock starts again
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // it went quiet: the sensor rebooted
+  tcp::socket second = connect_to(io, port);                    // ... and its clock starts again
   ASSERT_TRUE(host.wait_for([&] { return host.counter("connections") == 2; }));
   asio::write(second,
               asio::buffer(std::string(R"({"t":0.5,"gyro":[0,0,0],"accel":[0,0,9.8],"buttons":1})") + "\n"));
@@ -92,7 +94,62 @@ TEST(SensorTcp, NewConnectionReplacesTheOldOneWithFreshState) {
   EXPECT_EQ(samples[1].t, 0.5);       // not time_backwards: a new source
   EXPECT_EQ(samples[1].pressed, 1u);  // edges start again from released
   EXPECT_EQ(host.counter("dropped", "time_backwards"), 0u);
+  EXPECT_EQ(host.counter("connections_refused"), 0u);
   EXPECT_EQ(host.gauge("connected"), 1.0);
+}
+
+TEST(SensorTcp, ASecondConnectionNeverDisplacesAStreamingSensor) {
+  test_host host;
+  stage_handle stage(host, "sensor.tcp", {{"listen", "127.0.0.1:0"}});
+  ASSERT_EQ(stage.start(), MAR_OK) << stage.error().message;
+  const uint16_t port = stage.object<tcp_source>().local_port();
+  asio::io_context io;
+  tcp::socket sensor = connect_to(io, port);
+  asio::write(sensor, asio::buffer(csv_lines(1, 10)));
+  ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == 10; }));
+  tcp::socket stranger = connect_to(io, port);
+  ASSERT_TRUE(host.wait_for([&] { return host.counter("connections_refused") == 1; }));
+  // The stranger's bytes go nowhere; the sensor goes on as before.
+  boost::system::error_code ignored;
+  asio::write(stranger, asio::buffer(csv_lines(100, 5)), ignored);
+  asio::write(sensor, asio::buffer(csv_lines(11, 10)));
+  ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == 20; }));
+  const auto samples = host.samples();
+  EXPECT_DOUBLE_EQ(samples.back().t, 0.20);
+  EXPECT_EQ(host.counter("connections"), 1u);
+  char byte;
+  stranger.read_some(asio::buffer(&byte, 1), ignored);
+  EXPECT_EQ(ignored, asio::error::eof);  // closed by the stage
+}
+
+TEST(SensorTcp, AnHttpRequestIsClosedAndCountedNotReadAsSamples) {
+  test_host host;
+  stage_handle stage(host, "sensor.tcp", {{"listen", "127.0.0.1:0"}});
+  ASSERT_EQ(stage.start(), MAR_OK) << stage.error().message;
+  const uint16_t port = stage.object<tcp_source>().local_port();
+  asio::io_context io;
+  {
+    // What a web page's fetch("http://127.0.0.1:9000/", {method: "POST", body}) sends, the
+    // request line arriving in two pieces.
+    tcp::socket page = connect_to(io, port);
+    asio::write(page, asio::buffer(std::string("PO")));
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    asio::write(page, asio::buffer("ST / HTTP/1.1\r\nHost: 127.0.0.1:9000\r\nContent-Type: text/plain\r\n"
+                                   "Content-Length: 200\r\n\r\n" +
+                                   csv_lines(1, 5)));
+    ASSERT_TRUE(host.wait_for([&] { return host.counter("dropped", "http_request") == 1; }));
+    boost::system::error_code ec;
+    char byte;
+    page.read_some(asio::buffer(&byte, 1), ec);
+    EXPECT_TRUE(ec == asio::error::eof || ec == asio::error::connection_reset) << ec.message();
+  }
+  EXPECT_EQ(host.sample_count(), 0u);
+  // A sensor whose stream begins with a header line is not mistaken for one.
+  ASSERT_TRUE(host.wait_for([&] { return host.gauge("connected") == 0.0; }));
+  tcp::socket sensor = connect_to(io, port);
+  asio::write(sensor, asio::buffer("t,gx,gy,gz,ax,ay,az,mx,my,mz,buttons\n" + csv_lines(1, 3)));
+  ASSERT_TRUE(host.wait_for([&] { return host.sample_count() == 3; }));
+  EXPECT_EQ(host.counter("dropped", "http_request"), 1u);
 }
 
 TEST(SensorTcp, ConnectReconnectsWithBackoff) {

@@ -1,6 +1,7 @@
 #include "sinks/pose_recording.hpp"
 
 #include <fmt/format.h>
+#include <marionette/json_limits.hpp>
 #include <marionette/stream_json.hpp>
 
 #include <limits>
@@ -99,7 +100,7 @@ pose_recording parse_ndjson(std::string_view text, bool require_skeleton) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
-    const json j = json::parse(line, nullptr, false);
+    const json j = sdk::parse_json_or_discarded(line);
     if (j.is_discarded() || !j.is_object()) throw recording_error(line_no, "not a JSON object");
     const std::string type = j.value("type", "");
     if (type == "skeleton") {
@@ -111,8 +112,8 @@ pose_recording parse_ndjson(std::string_view text, bool require_skeleton) {
           throw recording_error(line_no, "a bone needs a name");
         const int parent = b.value("parent", -1);
         if (parent >= static_cast<int>(rec.bones.size()))
-          throw recording_error(line_no,
-                                fmt::format("bone {}: its parent must come first", b["name"].dump()));
+          throw recording_error(
+              line_no, fmt::format("bone {}: its parent must come first", sdk::describe_json(b["name"])));
         rec.bones.push_back(
             {b["name"].get<std::string>(), parent, read_vec3(b.value("rest", json()), line_no, "rest")});
       }

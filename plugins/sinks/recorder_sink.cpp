@@ -93,7 +93,8 @@ uint32_t recorder_sink::topics_mask(const json& names) {
         known = true;
       }
     if (!known)
-      throw std::invalid_argument("unknown topic " + n.dump() + " (known: pose, gesture, motion, imu)");
+      throw std::invalid_argument("unknown topic " + sdk::describe_json(n) +
+                                  " (known: pose, gesture, motion, imu)");
   }
   return mask;
 }

@@ -52,6 +52,10 @@ class tokenizer {
     const auto [ptr, ec] = std::from_chars(first, last, value);
     if (ec != std::errc() || ptr != last || !std::isfinite(value))
       throw bvh_error(line_, fmt::format("expected a number for {}, got '{}'", what, token));
+    // Far beyond any motion capture's centimetres or degrees, and far enough from overflow that
+    // retargeting's products of offsets and rotations stay finite.
+    if (std::fabs(value) > 1e7)
+      throw bvh_error(line_, fmt::format("{} {} is out of range (at most 1e7 in magnitude)", what, token));
     return value;
   }
   // The rest of the current line, trimmed (for joint names with spaces and "Frame Time:").

@@ -252,24 +252,27 @@ void ica_stage::add_routes() {
       return http_response{200, "text/plain", write_bvh(to_bvh(e->clip))};
     return http_response::json(motion_database::describe(*e));
   });
-  r.add("POST", "/api/clips", true, [this](const http_request& q) {
-    const std::string name = query_value(q.target, "name");
-    if (name.empty()) throw http_error(400, "missing clip name", "give it as ?name=");
-    if (!motion_database::valid_name(name))
-      throw http_error(400, "invalid clip name", "letters, digits, _ and -, at most 64");
-    const clip_entry* old = database_.find(name);
-    if (old && query_value(q.target, "replace") != "true")
-      throw http_error(409, "clip exists", name + " (add ?replace=true to replace it)");
-    if (old && old->origin != "uploaded") throw http_error(409, "clip is bundled", name);
-    try {
-      const clip_entry& e = database_.add(name, std::string(q.body), "uploaded");
-      return http_response::json(motion_database::describe(e), old ? 200 : 201);
-    } catch (const bvh_error& ex) {
-      throw http_error(422, "invalid BVH", {{"line", ex.line()}, {"message", ex.what()}});
-    } catch (const std::invalid_argument& ex) {
-      throw http_error(422, "cannot retarget the clip", ex.what());
-    }
-  });
+  r.add(
+      "POST", "/api/clips", true,
+      [this](const http_request& q) {
+        const std::string name = query_value(q.target, "name");
+        if (name.empty()) throw http_error(400, "missing clip name", "give it as ?name=");
+        if (!motion_database::valid_name(name))
+          throw http_error(400, "invalid clip name", "letters, digits, _ and -, at most 64");
+        const clip_entry* old = database_.find(name);
+        if (old && query_value(q.target, "replace") != "true")
+          throw http_error(409, "clip exists", name + " (add ?replace=true to replace it)");
+        if (old && old->origin != "uploaded") throw http_error(409, "clip is bundled", name);
+        try {
+          const clip_entry& e = database_.add(name, std::string(q.body), "uploaded");
+          return http_response::json(motion_database::describe(e), old ? 200 : 201);
+        } catch (const bvh_error& ex) {
+          throw http_error(422, "invalid BVH", {{"line", ex.line()}, {"message", ex.what()}});
+        } catch (const std::invalid_argument& ex) {
+          throw http_error(422, "cannot retarget the clip", ex.what());
+        }
+      },
+      "");  // any type: BVH text (the viewer sends text/plain, curl form-encoded)
   r.add("DELETE", "/api/clips/{name}", true, [this](const http_request& q) {
     const std::string name(q.param("name"));
     const clip_entry* e = database_.find(name);

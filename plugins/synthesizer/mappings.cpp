@@ -1,6 +1,7 @@
 #include "mappings.hpp"
 
 #include <marionette/atomic_file.hpp>
+#include <marionette/json_limits.hpp>
 #include <marionette/sdk.hpp>
 
 #include <filesystem>
@@ -125,7 +126,7 @@ std::vector<std::string> mapping_store::load(const motion_database& clips) {
   std::ifstream in(file_);
   std::ostringstream text;
   text << in.rdbuf();
-  nlohmann::json doc = nlohmann::json::parse(text.str(), nullptr, false);
+  nlohmann::json doc = sdk::parse_json_or_discarded(text.str());
   if (!doc.is_object() || !doc.contains("mappings") || !doc["mappings"].is_array()) {
     problems.push_back(file_ + ": not a mappings file");
     return problems;
@@ -147,7 +148,7 @@ void mapping_store::seed(const std::string& seed_file, const motion_database& cl
   if (!in) throw std::invalid_argument(seed_file + ": no such file");
   std::ostringstream text;
   text << in.rdbuf();
-  const nlohmann::json doc = nlohmann::json::parse(text.str(), nullptr, false);
+  const nlohmann::json doc = sdk::parse_json_or_discarded(text.str());
   if (!doc.is_object() || !doc.contains("mappings") || !doc["mappings"].is_array())
     throw std::invalid_argument(seed_file + ": not a mappings file ({\"mappings\": [...]})");
   std::map<std::string, mapping> seeded;

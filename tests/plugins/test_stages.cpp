@@ -91,7 +91,15 @@ class test_poser final : public marionette::sdk::stage {
   test_poser(host_ref host, const json& params)
       : stage(host), gesture_every_(params["gesture_every"].get<uint64_t>()) {
     rest().add("GET", "/api/test/state", false, [this](const marionette::sdk::http_request&) {
-      return marionette::sdk::http_response::json({{"samples", samples_}, {"last_t", last_t_}});
+      return marionette::sdk::http_response::json(
+          {{"samples", samples_}, {"last_t", last_t_}, {"slow_handled", slow_handled_}});
+    });
+    // Holds the pipeline thread for {"ms": N} milliseconds: requests queue up behind it.
+    rest().add("POST", "/api/test/slow", true, [this](const marionette::sdk::http_request& r) {
+      const json body = r.json_object();
+      std::this_thread::sleep_for(std::chrono::milliseconds(body.value("ms", 0)));
+      ++slow_handled_;
+      return marionette::sdk::http_response::json({{"handled", slow_handled_}});
     });
     rest().add(
         "POST", "/api/test/echo/{name}", true,
@@ -148,6 +156,7 @@ class test_poser final : public marionette::sdk::stage {
  private:
   uint64_t gesture_every_;
   uint64_t samples_ = 0;
+  uint64_t slow_handled_ = 0;
   double last_t_ = 0;
   double angle_ = 0;
   double rotations_[3][4] = {};

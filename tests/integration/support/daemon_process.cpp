@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -75,10 +76,12 @@ json test_config(const json& pipeline) {
           {"pipeline", pipeline}};
 }
 
-daemon_process::daemon_process(const json& config, std::vector<std::string> extra_args) : dir_(fresh_dir()) {
+daemon_process::daemon_process(const json& config, std::vector<std::string> extra_args,
+                               daemon_options options)
+    : dir_(fresh_dir()) {
   json cfg = config;
   if (!cfg.contains("server")) cfg["server"] = json::object();
-  cfg["server"]["data_dir"] = (dir_ / "data").string();
+  cfg["server"]["data_dir"] = options.data_dir ? options.data_dir->string() : (dir_ / "data").string();
   if (!cfg["server"].contains("web_root"))
     cfg["server"]["web_root"] = std::string(MARIONETTE_SOURCE_DIR) + "/web";
   std::ofstream(dir_ / "config.json") << cfg.dump(2);
@@ -91,6 +94,10 @@ daemon_process::daemon_process(const json& config, std::vector<std::string> extr
     const int err = ::open((dir_ / "stderr.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(err, 2);
     close_inherited_descriptors();
+    if (options.max_open_files) {
+      const rlimit limit{*options.max_open_files, *options.max_open_files};
+      ::setrlimit(RLIMIT_NOFILE, &limit);
+    }
     std::vector<std::string> args = {binary,   "serve", "--config", (dir_ / "config.json").string(),
                                      "--port", "0"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
@@ -240,12 +247,48 @@ std::string raw_exchange(uint16_t port, const std::string& bytes, std::chrono::m
   return out;
 }
 
-ws_client::ws_client(uint16_t port, const std::string& target, int receive_buffer) : ws_(ioc_) {
+ws_client::ws_client(uint16_t port, const std::string& target, int receive_buffer,
+                     const std::map<std::string, std::string>& headers)
+    : ws_(ioc_) {
   auto& s = ws_.next_layer();
   s.open(tcp::v4());
   if (receive_buffer > 0) s.set_option(asio::socket_base::receive_buffer_size(receive_buffer));
   s.connect({asio::ip::make_address("127.0.0.1"), port});
+  ws_.set_option(beast::websocket::stream_base::decorator([headers](beast::websocket::request_type& req) {
+    for (const auto& [k, v] : headers) req.set(k, v);
+  }));
   ws_.handshake("127.0.0.1:" + std::to_string(port), target);
+}
+
+http_result ws_upgrade(uint16_t port, const std::string& target,
+                       const std::map<std::string, std::string>& headers) {
+  std::string request = "GET " + target + " HTTP/1.1\r\n";
+  if (!headers.count("Host")) request += "Host: 127.0.0.1:" + std::to_string(port) + "\r\n";
+  request +=
+      "Upgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Version: 13\r\n"
+      "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n";
+  for (const auto& [k, v] : headers) request += k + ": " + v + "\r\n";
+  request += "\r\n";
+  asio::io_context ioc;
+  tcp::socket socket(ioc);
+  socket.connect({asio::ip::make_address("127.0.0.1"), port});
+  set_timeout(socket.native_handle(), std::chrono::milliseconds(5000));
+  asio::write(socket, asio::buffer(request));
+  beast::flat_buffer buffer;
+  beast::http::response_parser<beast::http::string_body> parser;
+  beast::error_code ec;
+  beast::http::read_header(socket, buffer, parser, ec);
+  http_result r;
+  if (ec) return r;
+  r.status = parser.get().result_int();
+  if (r.status != 101) beast::http::read(socket, buffer, parser, ec);
+  for (const auto& f : parser.get()) {
+    std::string name(f.name_string());
+    for (auto& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    r.headers[name] = std::string(f.value());
+  }
+  r.body = parser.get().body();
+  return r;
 }
 
 std::optional<std::string> ws_client::read(std::chrono::milliseconds timeout) {

@@ -22,11 +22,18 @@ namespace marionette::testing {
 // The config of a daemon under test: test plugins loaded, a temp data dir, port 0.
 nlohmann::json test_config(const nlohmann::json& pipeline);
 
+// How the daemon process is started, beyond its config and arguments.
+struct daemon_options {
+  std::optional<unsigned long> max_open_files;    // RLIMIT_NOFILE (soft and hard), as `ulimit -n`
+  std::optional<std::filesystem::path> data_dir;  // instead of a fresh folder in the test's temp dir
+};
+
 class daemon_process {
  public:
   // Writes `config` to a temp file and starts the daemon on it with --port 0. Waits for the line
   // that prints the URL (the port is read from it). Throws if the daemon exits first.
-  explicit daemon_process(const nlohmann::json& config, std::vector<std::string> extra_args = {});
+  explicit daemon_process(const nlohmann::json& config, std::vector<std::string> extra_args = {},
+                          daemon_options options = {});
   ~daemon_process();  // SIGKILL if still running
 
   uint16_t port() const { return port_; }
@@ -59,6 +66,11 @@ struct http_result {
   nlohmann::json json() const { return nlohmann::json::parse(body); }
 };
 
+// The answer to a WebSocket upgrade of `target` with extra `headers` (an Origin, say): its status
+// (101 when accepted) and, when refused, its body. The connection is closed after.
+http_result ws_upgrade(uint16_t port, const std::string& target,
+                       const std::map<std::string, std::string>& headers);
+
 // One HTTP/1.1 request over a fresh connection.
 http_result http_request(uint16_t port, const std::string& method, const std::string& target,
                          const std::string& body = "", std::map<std::string, std::string> headers = {});
@@ -73,7 +85,8 @@ std::string raw_exchange(uint16_t port, const std::string& bytes,
 // A blocking WebSocket client with a read timeout.
 class ws_client {
  public:
-  ws_client(uint16_t port, const std::string& target, int receive_buffer = 0);
+  ws_client(uint16_t port, const std::string& target, int receive_buffer = 0,
+            const std::map<std::string, std::string>& headers = {});
   // The next text message, or nullopt on timeout or close (after either, the client is done).
   std::optional<std::string> read(std::chrono::milliseconds timeout);
   std::optional<nlohmann::json> read_json(std::chrono::milliseconds timeout);

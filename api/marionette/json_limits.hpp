@@ -9,6 +9,7 @@
 // Header-only; the functions are pure and thread-safe.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -37,20 +38,33 @@ class json_too_deep : public std::runtime_error {
 // host can apply it to every body before any parser runs. Exact for valid JSON; on invalid JSON
 // the parser that follows reports the syntax error.
 inline bool json_nests_deeper_than(std::string_view text, std::size_t limit) noexcept {
+  // One table lookup per byte: most bytes of a body (digits, commas, letters) are none of these.
+  enum : unsigned char { plain, quote, escape, open, close };
+  static constexpr auto kinds = [] {
+    std::array<unsigned char, 256> k{};
+    k['"'] = quote;
+    k['\\'] = escape;
+    k['['] = k['{'] = open;
+    k[']'] = k['}'] = close;
+    return k;
+  }();
   std::size_t depth = 0;
   bool in_string = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const auto* end = p + text.size();
+  for (; p < end; ++p) {
+    const unsigned char kind = kinds[*p];
+    if (kind == plain) continue;
     if (in_string) {
-      if (c == '\\')
-        ++i;  // the escaped character cannot end the string
-      else if (c == '"')
+      if (kind == escape)
+        ++p;  // the escaped character cannot end the string
+      else if (kind == quote)
         in_string = false;
-    } else if (c == '"') {
+    } else if (kind == quote) {
       in_string = true;
-    } else if (c == '[' || c == '{') {
+    } else if (kind == open) {
       if (++depth > limit) return true;
-    } else if ((c == ']' || c == '}') && depth > 0) {
+    } else if (kind == close && depth > 0) {
       --depth;
     }
   }

@@ -168,25 +168,30 @@ daemon_config parse(const json& document, const std::filesystem::path& file) {
   return cfg;
 }
 
+daemon_config parse_text(std::string_view text, const std::filesystem::path& file) {
+  json doc;
+  try {
+    doc = sdk::parse_json(text);
+  } catch (const sdk::json_too_deep& e) {
+    throw config_error(fmt::format("{}: {}", file.string(), e.what()));
+  } catch (const json::parse_error& e) {
+    // nlohmann reports a byte offset; turn it into a line number for humans.
+    const size_t at = std::min<size_t>(e.byte, text.size());
+    const size_t line =
+        1 + static_cast<size_t>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+    throw config_error(fmt::format("{}: line {}: invalid JSON: {}", file.string(), line, e.what()));
+  } catch (const json::exception& e) {  // a number too large for a double
+    throw config_error(fmt::format("{}: invalid JSON: {}", file.string(), e.what()));
+  }
+  return parse(doc, file);
+}
+
 daemon_config load(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw config_error(fmt::format("{}: cannot open the config file", file.string()));
   std::stringstream text;
   text << in.rdbuf();
-  json doc;
-  try {
-    doc = sdk::parse_json(text.str());
-  } catch (const sdk::json_too_deep& e) {
-    throw config_error(fmt::format("{}: {}", file.string(), e.what()));
-  } catch (const json::parse_error& e) {
-    // nlohmann reports a byte offset; turn it into a line number for humans.
-    const std::string s = text.str();
-    const size_t at = std::min<size_t>(e.byte, s.size());
-    const size_t line =
-        1 + static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(at), '\n'));
-    throw config_error(fmt::format("{}: line {}: invalid JSON: {}", file.string(), line, e.what()));
-  }
-  return parse(doc, file);
+  return parse_text(text.str(), file);
 }
 
 }  // namespace marionette::config

@@ -9,6 +9,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace marionette::config {
@@ -76,7 +77,11 @@ const nlohmann::json& config_schema();
 // Parses and validates a config document. `file` is used in error messages only.
 daemon_config parse(const nlohmann::json& document, const std::filesystem::path& file);
 
-// Reads `file` and parses it. Throws config_error naming the file (and line for bad JSON).
+// Parses a config file's text, nested at most sdk::json_max_depth deep. Throws config_error
+// naming `file` (and the line for bad JSON).
+daemon_config parse_text(std::string_view text, const std::filesystem::path& file);
+
+// Reads `file` and parses it with parse_text().
 daemon_config load(const std::filesystem::path& file);
 
 }  // namespace marionette::config

@@ -1,10 +1,15 @@
-// Fuzzes the config loader: any text is either refused (invalid JSON, or a config_error whose
-// message names the file and then the field) or accepted; an accepted config written back out
-// with every field and loaded again is the same config, and writing that one gives the same text.
+// Fuzzes the config loader on a file's text: any text is either refused with a config_error whose
+// message names the file (invalid JSON, JSON nested deeper than the limit, or a bad field) or
+// accepted; an accepted config written back out with every field and loaded again is the same
+// config, and writing that one gives the same text. The first byte, when it is '#', asks for the
+// rest to be wrapped in 40 to 100 levels of arrays: the nesting limit is exercised at once.
 #include <cstdint>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <string_view>
+
+#include <marionette/json_limits.hpp>
 
 #include "config/config.hpp"
 
@@ -43,6 +48,9 @@ json written_out(const daemon_config& c) {
             {"read_timeout", s.read_timeout},
             {"keep_alive_timeout", s.keep_alive_timeout},
             {"max_requests_per_connection", s.max_requests_per_connection},
+            {"max_queued_requests", s.max_queued_requests},
+            {"allowed_hosts", s.allowed_hosts},
+            {"allowed_origins", s.allowed_origins},
             {"websocket",
              {{"read_message_max", s.websocket.read_message_max},
               {"stall_timeout", s.websocket.stall_timeout},
@@ -56,27 +64,35 @@ json written_out(const daemon_config& c) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const json doc = json::parse(std::string_view(reinterpret_cast<const char*>(data), size), nullptr, false);
-  if (doc.is_discarded()) return 0;
+  std::string text(reinterpret_cast<const char*>(data), size);
+  if (!text.empty() && text[0] == '#') {
+    const size_t depth = 40 + (text.size() > 1 ? static_cast<unsigned char>(text[1]) % 61 : 0);
+    text = std::string(depth, '[') + text.substr(std::min<size_t>(2, text.size())) + std::string(depth, ']');
+  }
   daemon_config first;
   try {
-    first = parse(doc, "fuzz.json");
+    first = parse_text(text, "fuzz.json");
   } catch (const config_error& e) {
-    // "fuzz.json: <field path>: <reason>"
+    // "fuzz.json: <field path or line>: <reason>", or the nesting limit
     const std::string_view what = e.what();
     require(what.rfind("fuzz.json: ", 0) == 0);
-    require(what.find(": ", 11) != std::string_view::npos);
+    require(what.find(": ", 11) != std::string_view::npos ||
+            what == "fuzz.json: JSON nested deeper than 64 levels" ||
+            what.find("invalid JSON") != std::string_view::npos);
+    if (marionette::sdk::json_nests_deeper_than(text, marionette::sdk::json_max_depth))
+      require(what == "fuzz.json: JSON nested deeper than 64 levels");
     return 0;
   }
+  require(!marionette::sdk::json_nests_deeper_than(text, marionette::sdk::json_max_depth));
   require(!first.pipelines.empty());
-  const json text = written_out(first);
+  const json written = written_out(first);
   daemon_config second;
   try {
-    second = parse(text, "fuzz.json");
+    second = parse(written, "fuzz.json");  // the DOM: written out, it nests a level deeper
   } catch (const config_error&) {
     std::abort();  // what the loader accepted, written out in full, must load again
   }
-  require(written_out(second) == text);
+  require(written_out(second) == written);
   require(second.pipelines.size() == first.pipelines.size());
   for (size_t i = 0; i < first.pipelines.size(); ++i)
     require(second.pipelines[i].stages.size() == first.pipelines[i].stages.size());

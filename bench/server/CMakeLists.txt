@@ -1,0 +1,2 @@
+add_executable(marionette_server_bench request_bench.cpp)
+target_link_libraries(marionette_server_bench PRIVATE marionette::server benchmark::benchmark)

@@ -8,7 +8,10 @@ info:
     mappings, recordings of sink.recorder, the pose replay of sensor.pose_replay) and the
     WebSocket stream `/ws`. The daemon serves this document at `GET /api/openapi.yaml`. Bodies are JSON
     unless said otherwise. Errors are `{"error": "...", "detail": ...}`. When `server.api_token`
-    is set, every mutating request needs `Authorization: Bearer <token>`. A stage's resources
+    is set, every mutating request and `/ws` need it (`Authorization: Bearer <token>`; `/ws` also
+    takes `?token=`). Every request passes a Host check (403 `host not allowed`), every mutating
+    request and upgrade an Origin check (403 `origin not allowed`); JSON bodies need
+    `application/json` (415) and nest at most 64 levels (400); see docs/api.md, "Security". A stage's resources
     exist only while a stage that serves them is in the pipeline; `GET /api/routes` lists what
     a running daemon serves. docs/api.md is the prose version of this file.
 servers:
@@ -38,11 +41,15 @@ paths:
             application/json:
               schema:
                 type: object
-                required: [status, version, uptime_s, pipelines]
+                required: [status, version, uptime_s, pipelines, auth]
                 properties:
                   status: {type: string, enum: [ok, degraded]}
                   version: {type: string}
                   uptime_s: {type: number}
+                  auth:
+                    type: object
+                    properties:
+                      token_required: {type: boolean, description: "server.api_token is set: writes and /ws need it"}
                   pipelines:
                     type: array
                     items:
@@ -50,7 +57,7 @@ paths:
                       properties:
                         name: {type: string}
                         running: {type: boolean}
-              example: {"status": "ok", "version": "0.1.0", "uptime_s": 12.5, "pipelines": [{"name": "default", "running": true}]}
+              example: {"status": "ok", "version": "0.1.0", "uptime_s": 12.5, "pipelines": [{"name": "default", "running": true}], "auth": {"token_required": false}}
   /api/plugins:
     get:
       tags: [daemon]
@@ -207,10 +214,13 @@ paths:
         - {name: topics, in: query, required: false, schema: {type: string, default: "pose,gesture"}, description: "comma list of pose, gesture, motion, imu"}
         - {name: pipeline, in: query, required: false, schema: {type: string}}
         - {name: encoding, in: query, required: false, schema: {type: string, enum: [json, binary], default: json}, description: "how pose frames travel"}
+        - {name: token, in: query, required: false, schema: {type: string}, description: "server.api_token, for browsers (which cannot set headers on a WebSocket)"}
       responses:
         "101":
           description: switched to WebSocket; the messages are described by Skeleton, PoseMessage, GestureMessage and BinaryPose
         "400": {$ref: "#/components/responses/Error"}
+        "401": {$ref: "#/components/responses/Error"}
+        "403": {$ref: "#/components/responses/Error"}
         "404": {$ref: "#/components/responses/Error"}
   /api/templates:
     get:
@@ -228,6 +238,18 @@ paths:
                 properties:
                   templates: {type: array, items: {$ref: "#/components/schemas/TemplateSummary"}}
                   dims: {type: integer}
+                  limits:
+                    type: object
+                    description: what REST may add (422 beyond)
+                    properties:
+                      classes: {type: integer}
+                      examples_per_class: {type: integer}
+                      samples_per_example: {type: integer}
+                      examples_per_request: {type: integer}
+                  unreadable:
+                    type: array
+                    description: store entries that did not read at start (class and field), left out
+                    items: {type: string}
     post:
       tags: [recognizer]
       summary: Add a class from examples, or import an export ({"classes", "replace"})
@@ -247,6 +269,7 @@ paths:
         "201": {description: "the class summary, or {imported, classes} for an import"}
         "409": {$ref: "#/components/responses/Error"}
         "422": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/templates/{name}:
     parameters:
       - {name: name, in: path, required: true, schema: {type: string}}
@@ -577,7 +600,7 @@ components:
     bearer:
       type: http
       scheme: bearer
-      description: server.api_token; required on mutating requests when configured
+      description: server.api_token; required on mutating requests and /ws when configured
   responses:
     Error:
       description: an error

@@ -8,14 +8,15 @@ import os from 'node:os';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
 
-// The browser with its profile in `dir`; resolves with the context and its first page.
-export async function launch_browser(dir, viewport) {
+// The browser with its profile in `dir`; resolves with the context and its first page. `extra_args`
+// are more Chromium switches (a host resolver rule, say).
+export async function launch_browser(dir, viewport, extra_args = []) {
   const context = await chromium.launchPersistentContext(dir, {
     executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
     headless: true,
     viewport,
     args: ['--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-      '--disable-sync', '--no-first-run'],
+      '--disable-sync', '--no-first-run', ...extra_args],
   });
   const slowdown = Number(process.env.MARIONETTE_CPU_SLOWDOWN || 1);
   const throttle = async (p) => {

@@ -246,7 +246,7 @@ test('the page recovers after the daemon restarts', async () => {
   assert.deepEqual(viewer.console_errors.filter((e) => !/WebSocket|ERR_CONNECTION_REFUSED|Failed to load resource/.test(e)), []);
 });
 
-test('with an api_token, changes from the page carry the saved token', async () => {
+test('with an api_token, the page asks for it, then streams and writes with the saved token', async () => {
   const dir = path.join(path.dirname(process.env.MARIONETTE_DATA_DIR), 'token');
   fs.mkdirSync(path.join(dir, 'data'), { recursive: true });
   const config = JSON.parse(fs.readFileSync(process.env.MARIONETTE_CONFIG || 'config/default.json', 'utf8'));
@@ -258,7 +258,12 @@ test('with an api_token, changes from the page carry the saved token', async () 
   const other = await context.newPage();
   try {
     await other.goto(`${url}/?quality=low`);
-    await other.waitForFunction(() => window.marionette && window.marionette.connected, null, { timeout: 15000 });
+    // the stream needs the token too: the badge says where to give it
+    const badge = other.locator('#conn-state');
+    await other.waitForFunction(() => /needs its API token/.test(document.getElementById('conn-state').textContent),
+      null, { timeout: 15000 });
+    assert.match(await badge.textContent(), /refused: the daemon needs its API token \(Connect tab\)/);
+    assert.equal(await other.evaluate(() => window.marionette.connected), false);
     await other.click('#tabs button[data-tab="mappings"]');
     const save = async () => {
       await other.fill('#map-id', 'token-kick');
@@ -273,6 +278,8 @@ test('with an api_token, changes from the page carry the saved token', async () 
     await other.click('#tabs button[data-tab="connect"]');
     await other.fill('#api-token', 'browser-secret-1');
     await other.click('#api-token-save');
+    // saving the token connects the stream at once (?token= on /ws)
+    await other.waitForFunction(() => window.marionette.connected && window.marionette.frames > 5, null, { timeout: 15000 });
     await other.click('#tabs button[data-tab="mappings"]');
     await save();
     await other.waitForSelector('#map-table tr[data-id="token-kick"]', { timeout: 10000 });

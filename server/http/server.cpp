@@ -14,6 +14,7 @@
 #include <boost/beast/websocket.hpp>
 #include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <optional>
 
 #include "http/access_policy.hpp"
@@ -476,8 +477,10 @@ void server::do_accept() {
       // Out of descriptors (or memory): the connection stays in the backlog, and accepting again
       // at once would fail again at once. Pause, and let connections close meanwhile.
       state_->accept_errors.fetch_add(1);
+      // The errno's text (EMFILE, ENFILE, ENOMEM), read without the error category's virtual
+      // call: with no descriptor left, UBSan's runtime cannot check that call's target.
       if (const auto left_out = state_->accept_log.admit(fault_log::monotonic_now()))
-        spdlog::warn("accept failed: {}; pausing{}", ec.message(),
+        spdlog::warn("accept failed: {}; pausing{}", std::strerror(ec.value()),
                      *left_out ? fmt::format(" ({} more like it not logged)", *left_out) : std::string());
       return pause_accepting();
     }

@@ -6,6 +6,10 @@ marionette_add_test(marionette_daemon_tests
   LIBS Boost::headers nlohmann_json::nlohmann_json Threads::Threads
   LABELS integration)
 target_include_directories(marionette_daemon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(MARIONETTE_SANITIZE)
+  # The out-of-descriptors test runs a daemon built without sanitizers (security_test.cpp).
+  target_compile_definitions(marionette_daemon_tests PRIVATE MARIONETTE_SANITIZED)
+endif()
 # Beast's HTTP and WebSocket headers are most of the compile time: parse them once.
 target_precompile_headers(marionette_daemon_tests PRIVATE
   <boost/asio.hpp> <boost/beast/core.hpp> <boost/beast/http.hpp> <boost/beast/websocket.hpp>

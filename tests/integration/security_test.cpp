@@ -476,9 +476,19 @@ TEST(Security, TheConnectionCapFitsTheDescriptorLimitAndIdleConnectionsAreClosed
 }
 
 TEST(Security, AcceptErrorsPauseTheAcceptLoopInsteadOfSpinning) {
-  json cfg = slow_chain();
-  cfg["server"]["read_timeout"] = 30.0;
-  daemon_process d(cfg);
+  // No pipeline: the daemon's own server is what runs out of descriptors.
+  json cfg = {{"server", {{"bind", "127.0.0.1"}, {"port", 0}, {"read_timeout", 30.0}}},
+              {"plugin_dirs", json::array()}};
+  daemon_options options;
+#ifdef MARIONETTE_SANITIZED
+  // UBSan checks the target of a virtual call through a pipe, which a process out of descriptors
+  // cannot open, and then reports the call as undefined: this daemon is the same code built
+  // without sanitizers (scripts/test builds it before this tree).
+  options.binary = unsanitized_binary();
+  ASSERT_TRUE(options.binary) << "no daemon built without sanitizers: build build/ first, or set "
+                                 "MARIONETTE_UNSANITIZED_BIN";
+#endif
+  daemon_process d(cfg, {}, options);
   boost::asio::io_context io;
   auto held = open_idle(io, d.port(), 20);
   ASSERT_TRUE(eventually([&] {

@@ -98,13 +98,14 @@ daemon_process::daemon_process(const json& config, std::vector<std::string> extr
       const rlimit limit{*options.max_open_files, *options.max_open_files};
       ::setrlimit(RLIMIT_NOFILE, &limit);
     }
-    std::vector<std::string> args = {binary,   "serve", "--config", (dir_ / "config.json").string(),
+    const std::string program = options.binary ? options.binary->string() : binary;
+    std::vector<std::string> args = {program,  "serve", "--config", (dir_ / "config.json").string(),
                                      "--port", "0"};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    ::execv(binary.c_str(), argv.data());
+    ::execv(program.c_str(), argv.data());
     ::_exit(127);
   }
   ::close(out[1]);
@@ -134,6 +135,14 @@ daemon_process::daemon_process(const json& config, std::vector<std::string> extr
     pid_ = -1;
     throw std::runtime_error("the daemon did not start: " + stderr_text());
   }
+}
+
+std::optional<fs::path> unsanitized_binary() {
+  const char* given = std::getenv("MARIONETTE_UNSANITIZED_BIN");
+  const fs::path path =
+      given && *given ? fs::path(given) : fs::path(MARIONETTE_SOURCE_DIR) / "build/bin/marionette";
+  if (!fs::exists(path)) return std::nullopt;
+  return path;
 }
 
 daemon_process::~daemon_process() {

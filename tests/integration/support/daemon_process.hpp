@@ -26,7 +26,12 @@ nlohmann::json test_config(const nlohmann::json& pipeline);
 struct daemon_options {
   std::optional<unsigned long> max_open_files;    // RLIMIT_NOFILE (soft and hard), as `ulimit -n`
   std::optional<std::filesystem::path> data_dir;  // instead of a fresh folder in the test's temp dir
+  std::optional<std::filesystem::path> binary;    // another marionette binary than this build's
 };
+
+// The path of a marionette binary built without sanitizers: $MARIONETTE_UNSANITIZED_BIN, else
+// the Release tree scripts/test builds first (build/bin/marionette); nullopt when neither exists.
+std::optional<std::filesystem::path> unsanitized_binary();
 
 class daemon_process {
  public:

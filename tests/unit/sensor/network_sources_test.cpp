@@ -119,7 +119,8 @@ TEST(SensorTcp, ASecondConnectionNeverDisplacesAStreamingSensor) {
   EXPECT_EQ(host.counter("connections"), 1u);
   char byte;
   stranger.read_some(asio::buffer(&byte, 1), ignored);
-  EXPECT_EQ(ignored, asio::error::eof);  // closed by the stage
+  // Closed by the stage: an orderly close, or a reset since it left the stranger's bytes unread.
+  EXPECT_TRUE(ignored == asio::error::eof || ignored == asio::error::connection_reset) << ignored.message();
 }
 
 TEST(SensorTcp, AnHttpRequestIsClosedAndCountedNotReadAsSamples) {

@@ -4,8 +4,9 @@
 //             body, as the server runs them before routing
 //   request   a whole keep-alive HTTP request to the daemon's HTTP server on loopback (parse,
 //             checks, route, handler, response, the client's read): the baseline
-// for a GET with a foreign-looking but allowed set of headers, and for a POST of an 8 kB JSON
-// body (a template example's size). The ratio checks / request is the figure to compare.
+// for a GET with an allowed Host, Origin and token, and for a POST of a JSON body of a
+// template example's size (13 kB); and, for scale, parsing that body (as its stage does anyway). The
+// ratio checks / request (real time) is the figure to compare.
 #include <benchmark/benchmark.h>
 
 #include <boost/asio/io_context.hpp>
@@ -29,7 +30,7 @@ using tcp = asio::ip::tcp;
 
 const std::string token = "a-token-of-32-characters-for-you";
 
-// An example's worth of JSON: 120 rows of 9 features.
+// An example's worth of JSON: 120 rows of 9 features (about 13 kB).
 const std::string& example_body() {
   static const std::string body = [] {
     nlohmann::json rows = nlohmann::json::array();
@@ -57,14 +58,24 @@ void BM_Checks(benchmark::State& state) {
   const http::access_rules rules{{"marionette.lan"}, {"https://studio.example"}};
   const bool with_body = state.range(0) != 0;
   const std::string body = with_body ? example_body() : "";
+  const std::string authorization = "Bearer " + token;
   for (auto _ : state) {
-    const bool ok = checks(rules, "localhost:8080", "http://localhost:5173", "Bearer " + token,
+    const bool ok = checks(rules, "localhost:8080", "http://localhost:5173", authorization,
                            with_body ? "application/json; charset=utf-8" : "", body);
     benchmark::DoNotOptimize(ok);
   }
-  state.SetLabel(with_body ? "POST, 8 kB JSON body" : "GET");
+  state.SetLabel(with_body ? "POST with a JSON body" : "GET");
+  state.counters["body_bytes"] = static_cast<double>(body.size());
 }
 BENCHMARK(BM_Checks)->Arg(0)->Arg(1);
+
+// For scale: parsing the same body, which the stage that takes it does anyway.
+void BM_ParseBody(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(nlohmann::json::parse(example_body()));
+  state.SetLabel("the same JSON body");
+  state.counters["body_bytes"] = static_cast<double>(example_body().size());
+}
+BENCHMARK(BM_ParseBody);
 
 // A daemon's HTTP server with two routes, on one network thread.
 struct server_under_test {
@@ -125,7 +136,7 @@ void BM_Request(benchmark::State& state) {
     beast::http::read(socket, buffer, res);
     if (res.result_int() / 100 != 2) state.SkipWithError("the request was refused");
   }
-  state.SetLabel(with_body ? "POST, 8 kB JSON body" : "GET");
+  state.SetLabel(with_body ? "POST with a JSON body" : "GET");
 }
 BENCHMARK(BM_Request)->Arg(0)->Arg(1)->UseRealTime();
 

@@ -4,22 +4,26 @@
 
 #include <algorithm>
 #include <boost/asio/ip/address.hpp>
-#include <cctype>
 
 namespace marionette::http {
 
 namespace {
 
+// ASCII only, inline: header values are ASCII, and the locale's tolower is a call per character.
+constexpr char ascii_lower(char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; }
+constexpr bool ascii_alnum(char c) {
+  return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z');
+}
+
 std::string lower(std::string_view s) {
   std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (char& c : out) c = ascii_lower(c);
   return out;
 }
 
 bool iequals(std::string_view a, std::string_view b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
-         });
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return ascii_lower(x) == ascii_lower(y); });
 }
 
 std::optional<boost::asio::ip::address> ip_literal(std::string_view host) {
@@ -73,7 +77,7 @@ std::optional<std::string> authority_host(std::string_view authority) {
   }
   if (host.empty()) return std::nullopt;
   for (char c : host)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.' || c == '_' || c == ':'))
+    if (!(ascii_alnum(c) || c == '-' || c == '.' || c == '_' || c == ':'))
       return std::nullopt;
   std::string out = lower(host);
   if (out.size() > 1 && out.back() == '.') out.pop_back();
@@ -84,7 +88,7 @@ std::optional<std::string> refuse_host(std::string_view host, const access_rules
   if (host.empty()) return std::nullopt;  // HTTP/1.0 without Host: no browser sends that
   const auto name = authority_host(host);
   if (!name) return "malformed Host header";
-  if (ip_literal(*name) || is_loopback_name(*name)) return std::nullopt;
+  if (is_loopback_name(*name) || ip_literal(*name)) return std::nullopt;
   for (const auto& allowed : rules.allowed_hosts)
     if (iequals(allowed, *name)) return std::nullopt;
   return fmt::format(
@@ -104,8 +108,8 @@ std::optional<std::string> refuse_origin(bool present, std::string_view origin, 
   if (!parts) return refused();
   const auto origin_host = authority_host(parts->authority);
   if (!origin_host) return refused();
-  if (is_loopback_host(*origin_host)) return std::nullopt;
   if (!host.empty() && iequals(parts->authority, host)) return std::nullopt;  // same origin
+  if (is_loopback_host(*origin_host)) return std::nullopt;
   const std::string normalised = fmt::format("{}://{}", parts->scheme, parts->authority);
   for (const auto& allowed : rules.allowed_origins) {
     std::string_view a = allowed;

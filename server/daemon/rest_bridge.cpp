@@ -113,9 +113,10 @@ void add_stage_routes(pipeline::pipeline& p, http::route_table& routes, std::sha
                      r.set(beast_http::field::retry_after, "1");
                      return respond(std::move(r));
                    }
-                   const bool queued = pl->post([slot, ext, i, ctx, respond, queue] {
+                   auto gone = ctx.watch_hang_up ? ctx.watch_hang_up() : nullptr;
+                   const bool queued = pl->post([slot, ext, i, ctx, respond, queue, gone] {
                      queue->leave();
-                     if (ctx.gone()) return queue->abandoned();  // nobody would read the answer
+                     if (gone && gone->load()) return queue->abandoned();  // nobody would read the answer
                      respond(handle_on_pipeline_thread(*slot, *ext, i, ctx));
                    });
                    if (!queued) {

@@ -265,8 +265,8 @@ class http_session : public std::enable_shared_from_this<http_session> {
       if (!body_acceptable(*req, m.found->consumes, ctx.path)) return;
       ctx.params = std::move(m.params);
       ctx.req = std::move(req);
-      ctx.client_gone = watch_for_hang_up();
       auto self = shared_from_this();
+      ctx.watch_hang_up = [self] { return self->watch_for_hang_up(); };
       responder respond([self](response&& r) {
         if (self->state_->stopping) return;
         asio::dispatch(self->stream_.get_executor(),
@@ -343,7 +343,8 @@ class http_session : public std::enable_shared_from_this<http_session> {
 
   // While a handler works on a request, notices the client hanging up, so that a queued REST
   // request whose client has gone is skipped. Pipelined bytes end the watch; send() cancels it.
-  std::shared_ptr<std::atomic<bool>> watch_for_hang_up() {
+  // [the session's strand]
+  std::shared_ptr<const std::atomic<bool>> watch_for_hang_up() {
     auto gone = std::make_shared<std::atomic<bool>>(false);
     watching_ = true;
     stream_.socket().async_wait(

@@ -54,11 +54,10 @@ struct request_context {
   route_params params;
   std::string path;
   std::string query;
-  // Set by the server once the client has hung up (a handler that queued the request may then
-  // skip it); null when nobody watches.
-  std::shared_ptr<const std::atomic<bool>> client_gone;
-
-  bool gone() const { return client_gone && client_gone->load(); }
+  // Starts watching for the client hanging up, and gives the flag that is set once it has: a
+  // handler that queues the request calls it, to skip the request if nobody waits for it any
+  // more. Call it only from inside the handler's call. Empty when the server cannot watch.
+  std::function<std::shared_ptr<const std::atomic<bool>>()> watch_hang_up;
 
   std::string_view param(std::string_view name) const;
   // A query parameter, percent-decoded; nullopt when absent.

@@ -47,8 +47,7 @@ bool checks(const http::access_rules& rules, std::string_view host, std::string_
   if (http::refuse_origin(!origin.empty(), origin, host, rules)) return false;
   if (!http::bearer_matches(authorization, token)) return false;
   if (!body.empty()) {
-    const std::string_view type = content_type.substr(0, content_type.find(';'));
-    if (type != "application/json") return false;
+    if (!http::media_type_is(content_type, "application/json")) return false;
     if (marionette::sdk::json_nests_deeper_than(body, marionette::sdk::json_max_depth)) return false;
   }
   return true;

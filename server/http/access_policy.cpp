@@ -22,8 +22,8 @@ std::string lower(std::string_view s) {
 }
 
 bool iequals(std::string_view a, std::string_view b) {
-  return a.size() == b.size() &&
-         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return ascii_lower(x) == ascii_lower(y); });
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(),
+                                            [](char x, char y) { return ascii_lower(x) == ascii_lower(y); });
 }
 
 std::optional<boost::asio::ip::address> ip_literal(std::string_view host) {
@@ -77,8 +77,7 @@ std::optional<std::string> authority_host(std::string_view authority) {
   }
   if (host.empty()) return std::nullopt;
   for (char c : host)
-    if (!(ascii_alnum(c) || c == '-' || c == '.' || c == '_' || c == ':'))
-      return std::nullopt;
+    if (!(ascii_alnum(c) || c == '-' || c == '.' || c == '_' || c == ':')) return std::nullopt;
   std::string out = lower(host);
   if (out.size() > 1 && out.back() == '.') out.pop_back();
   return out;
@@ -117,6 +116,13 @@ std::optional<std::string> refuse_origin(bool present, std::string_view origin, 
     if (iequals(a, normalised)) return std::nullopt;
   }
   return refused();
+}
+
+bool media_type_is(std::string_view content_type, std::string_view wanted) {
+  std::string_view type = content_type.substr(0, content_type.find(';'));
+  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.remove_suffix(1);
+  while (!type.empty() && (type.front() == ' ' || type.front() == '\t')) type.remove_prefix(1);
+  return iequals(type, wanted);
 }
 
 bool token_matches(std::string_view given, std::string_view token) {

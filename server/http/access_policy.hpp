@@ -3,7 +3,8 @@
 //   - the Host check refuses a name that is not the daemon's (DNS rebinding: a page's own name
 //     made to resolve to 127.0.0.1 would otherwise be same-origin with the daemon);
 //   - the Origin check refuses WebSocket upgrades and mutating requests sent by a foreign page;
-//   - the token, when one is configured, is compared without leaking its length or content.
+//   - the token, when one is configured, is compared without leaking its length or content;
+//   - a body must be of its route's media type.
 // Pure functions of header values and the settings; thread-safe.
 #pragma once
 
@@ -37,6 +38,11 @@ std::optional<std::string> refuse_host(std::string_view host, const access_rules
 // or one of rules.allowed_origins. "null" (sandboxed frames, file: pages) is refused.
 std::optional<std::string> refuse_origin(bool present, std::string_view origin, std::string_view host,
                                          const access_rules& rules);
+
+// The media type of a Content-Type value is `wanted`: parameters (charset) and blanks aside, in
+// any case. A JSON route takes only application/json, so the bodies a page may send without a
+// preflight (text/plain, forms) never reach it.
+bool media_type_is(std::string_view content_type, std::string_view wanted);
 
 // `given` equals `token`, in time that depends on the token's length only.
 bool token_matches(std::string_view given, std::string_view token);

@@ -108,17 +108,6 @@ std::chrono::steady_clock::duration seconds(double s) {
   return std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(s));
 }
 
-// The media type of a Content-Type value, without parameters or blanks, compared in any case.
-bool media_type_is(std::string_view content_type, std::string_view wanted) {
-  std::string_view type = content_type.substr(0, content_type.find(';'));
-  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.remove_suffix(1);
-  while (!type.empty() && (type.front() == ' ' || type.front() == '\t')) type.remove_prefix(1);
-  return type.size() == wanted.size() &&
-         std::equal(type.begin(), type.end(), wanted.begin(), [](char a, char b) {
-           return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
-         });
-}
-
 // Descriptors the process keeps for everything but client connections: plugins, sensor sockets,
 // files being written, the event loop, logs.
 constexpr rlim_t reserved_descriptors = 64;

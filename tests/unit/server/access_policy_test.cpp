@@ -61,3 +61,12 @@ TEST(AccessPolicy, TokensCompareExactlyAndTheBearerSchemeInAnyCase) {
                             "Bearer s3cret", "Token s3cret-token"})
     EXPECT_FALSE(bearer_matches(wrong, "s3cret-token")) << wrong;
 }
+
+TEST(AccessPolicy, MediaTypesCompareWithoutParametersInAnyCase) {
+  for (const char* t :
+       {"application/json", "Application/JSON", "application/json; charset=utf-8", " application/json "})
+    EXPECT_TRUE(media_type_is(t, "application/json")) << t;
+  for (const char* t : {"", "text/plain", "application/jsonp", "application/x-www-form-urlencoded",
+                        "multipart/form-data; boundary=x", "application/json-seq"})
+    EXPECT_FALSE(media_type_is(t, "application/json")) << t;
+}

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -75,13 +76,22 @@ const char* const stage_schema_text = R"json({
     "id": {"type": "string", "pattern": "^[A-Za-z0-9_.-]{1,64}$"},
     "stage": {"type": "string", "pattern": "^[a-z0-9_]+(\\.[a-z0-9_]+)+$"},
     "params": {"type": "object", "default": {}},
-    "required": {"type": "boolean", "default": true}
+    "required": {"type": "boolean", "default": true},
+    "inputs": {"type": "array", "maxItems": 64, "items": {"type": "string", "pattern": "^[A-Za-z0-9_.-]{1,64}$"}}
   }
 })json";
 
 [[noreturn]] void raise(const std::filesystem::path& file, const std::string& path,
                         const std::string& message) {
   throw config_error(fmt::format("{}: {}: {}", file.string(), path, message));
+}
+
+// " (the stages before it: a, b)" for an error about an input that is not among them.
+std::string earlier_ids(const std::vector<stage_config>& before) {
+  if (before.empty()) return " (it is the first stage)";
+  std::string list;
+  for (const auto& s : before) list += (list.empty() ? "" : ", ") + s.id;
+  return fmt::format(" (the stages before it: {})", list);
 }
 
 std::vector<stage_config> parse_stages(json& stages, const std::string& path,
@@ -98,6 +108,23 @@ std::vector<stage_config> parse_stages(json& stages, const std::string& path,
     s.params = stages[i]["params"];
     s.required = stages[i]["required"].get<bool>();
     s.path = at;
+    if (stages[i].contains("inputs")) {
+      s.inputs.emplace();
+      const json& inputs = stages[i]["inputs"];
+      for (size_t k = 0; k < inputs.size(); ++k) {
+        const std::string input = inputs[k].get<std::string>();
+        const std::string where = fmt::format("{}.inputs[{}]", at, k);
+        // Messages flow forwards only, so a stage can take input from the stages before it.
+        if (!ids.contains(input))
+          raise(file, where,
+                input == s.id ? fmt::format("\"{}\" is this stage itself", input)
+                              : fmt::format("\"{}\" is not an earlier stage of this pipeline{}", input,
+                                            earlier_ids(out)));
+        if (std::find(s.inputs->begin(), s.inputs->end(), input) != s.inputs->end())
+          raise(file, where, fmt::format("\"{}\" is listed twice", input));
+        s.inputs->push_back(input);
+      }
+    }
     if (!ids.insert(s.id).second) raise(file, at + ".id", fmt::format("duplicate stage id \"{}\"", s.id));
     out.push_back(std::move(s));
   }

@@ -55,7 +55,9 @@ struct stage_config {
   std::string stage;      // stage type, e.g. "sensor.tcp"
   nlohmann::json params;  // as written in the file (validated later against the stage schema)
   bool required = true;   // a failing required stage stops start-up
-  std::string path;       // where it sits in the file, e.g. "pipeline[1]"
+  // The earlier stages whose messages this one receives; nullopt = every earlier stage.
+  std::optional<std::vector<std::string>> inputs;
+  std::string path;  // where it sits in the file, e.g. "pipeline[1]"
 };
 
 struct pipeline_config {

@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <fmt/ranges.h>
+
+#include <algorithm>
 #include <boost/asio/post.hpp>
 #include <chrono>
 #include <future>
@@ -129,8 +132,10 @@ void pipeline::build(const registry::registry& reg) {
     slot->config = config_.stages[i];
     slot->owner = this;
     slot->index = i;
+    slot->type = reg.find(slot->config.stage);
     slots_.push_back(std::move(slot));
   }
+  check_wiring();
   for (auto& owned : slots_) {
     stage_slot& slot = *owned;
     const auto set_failed = [&](stage_status status, std::string reason) {
@@ -141,7 +146,6 @@ void pipeline::build(const registry::registry& reg) {
                    slot.reason);
     };
 
-    slot.type = reg.find(slot.config.stage);
     if (!slot.type) {
       std::string why = "no loaded plugin provides this stage";
       for (const auto& t : reg.stage_types())
@@ -206,6 +210,51 @@ void pipeline::build(const registry::registry& reg) {
   }
 }
 
+// A stage that names its inputs must be able to receive something from them: a config that wires
+// a recognizer to the sensor (imu into a stage that takes motion) is a mistake in the file.
+void pipeline::check_wiring() const {
+  for (const auto& slot : slots_) {
+    if (!slot->config.inputs || slot->config.inputs->empty() || !slot->type) continue;
+    uint32_t offered = 0;
+    bool all_known = true;
+    for (const std::string& id : *slot->config.inputs)
+      for (const auto& other : slots_)
+        if (other->config.id == id) {
+          if (other->type)
+            offered |= other->type->emits;
+          else
+            all_known = false;
+        }
+    if (!all_known || (offered & slot->type->accepts)) continue;
+    throw startup_error(fmt::format(
+        "{}: {}.inputs: {} emit{} {} and {} accepts {}: it would receive nothing", config_file_.string(),
+        slot->config.path, fmt::join(*slot->config.inputs, ", "), slot->config.inputs->size() == 1 ? "s" : "",
+        offered ? registry::message_type_names(offered).dump() : "nothing", slot->config.stage,
+        registry::message_type_names(slot->type->accepts).dump()));
+  }
+}
+
+// Who delivers to whom, among the stages that are running: each stage's targets are the later live
+// stages that take input from it (their "inputs" name it, or they name none) and accept a type it
+// may emit.
+void pipeline::wire() {
+  edges_ = json::array();
+  for (stage_slot* source : chain_) {
+    source->targets.clear();
+    for (stage_slot* target : chain_) {
+      if (target->index <= source->index || !target->stage->process) continue;
+      if (!(target->type->accepts & source->type->emits)) continue;
+      const auto& inputs = target->config.inputs;
+      if (inputs && std::find(inputs->begin(), inputs->end(), source->config.id) == inputs->end()) continue;
+      source->targets.push_back(target);
+      edges_.push_back(
+          {{"from", source->config.id},
+           {"to", target->config.id},
+           {"types", registry::message_type_names(source->type->emits & target->type->accepts)}});
+    }
+  }
+}
+
 void pipeline::start() {
   for (size_t i = 0; i < chain_.size(); ++i) {
     stage_slot& slot = *chain_[i];
@@ -225,6 +274,7 @@ void pipeline::start() {
     slot.stage = nullptr;
     chain_.erase(chain_.begin() + static_cast<long>(i--));
   }
+  wire();
   work_ = std::make_unique<asio::executor_work_guard<asio::io_context::executor_type>>(io_.get_executor());
   running_ = true;
   for (stage_slot* slot : chain_)
@@ -345,13 +395,8 @@ void pipeline::deliver(size_t from, const mar_message& message) {
     ~restore() { slot = value; }
   } restore_arrival{sample_arrived_, outer_arrival};
   const uint32_t mask = MAR_MASK(message.type);
-  bool downstream = false;
-  for (stage_slot* slot : chain_) {
-    if (slot == &source) {
-      downstream = true;
-      continue;
-    }
-    if (!downstream || !(slot->type->accepts & mask) || !slot->stage->process) continue;
+  for (stage_slot* slot : source.targets) {
+    if (!(slot->type->accepts & mask)) continue;
     slot->counters.received.fetch_add(1, std::memory_order_relaxed);
     mar_error error{};
     const mar_status status = slot->stage->process(slot->stage, &message, &error);
@@ -415,6 +460,7 @@ json pipeline::describe() const {
         {"status", to_string(slot->status)},
         {"reason", slot->reason.empty() ? json(nullptr) : json(slot->reason)},
         {"required", slot->config.required},
+        {"inputs", slot->config.inputs ? json(*slot->config.inputs) : json(nullptr)},
         {"params", slot->params.is_null() ? slot->config.params : slot->params},
         {"counters",
          {{"received", c.received}, {"emitted", c.emitted}, {"dropped", c.dropped}, {"errors", c.errors}}},
@@ -431,6 +477,7 @@ json pipeline::describe() const {
       {"name", config_.name},
       {"running", running_.load()},
       {"stages", std::move(stages)},
+      {"edges", edges_},
       {"queue",
        {{"pending", pending_.load()}, {"limit", config_.queue_limit}, {"dropped", queue_dropped_.load()}}}};
 }

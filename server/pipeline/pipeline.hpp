@@ -1,7 +1,8 @@
-// One pipeline: the chain of stages built from a pipeline_config, and the single executor thread
+// One pipeline: the graph of stages built from a pipeline_config, and the single executor thread
 // on which every message, tick and REST handler of its stages runs (so stage code needs no
-// locks). A message emitted by stage i goes to every later stage that accepts its type, depth
-// first, and to the observer (the WebSocket broadcaster). Several pipelines may run side by side.
+// locks). A message emitted by stage i goes, depth first, to every later stage that accepts its
+// type and takes input from i (a stage's "inputs", by default every earlier stage), and to the
+// observer (the WebSocket broadcaster). Several pipelines may run side by side.
 //
 // Thread-safety: build/start/stop on the main thread; post() and the accessors from any thread.
 #pragma once
@@ -50,6 +51,7 @@ struct stage_slot {
   stage_counters counters;
   stats::fault_log health_log{10, 60.0};  // bounds the lines about health changes
   std::unique_ptr<boost::asio::steady_timer> tick_timer;
+  std::vector<stage_slot*> targets;  // the live stages that take this one's messages, in order
   class pipeline* owner = nullptr;
   size_t index = 0;
 };
@@ -96,6 +98,8 @@ class pipeline {
   mar_status emit_from(stage_slot& source, const mar_message& message);
 
  private:
+  void check_wiring() const;
+  void wire();  // fills each slot's targets and edges_
   void deliver(size_t from, const mar_message& message);
   void schedule_tick(stage_slot& slot);
   void schedule_rates();
@@ -107,6 +111,7 @@ class pipeline {
   std::vector<std::unique_ptr<stage_slot>> slots_;
   std::vector<stage_slot*> chain_;  // live stages, in order
   observer observer_;
+  nlohmann::json edges_ = nlohmann::json::array();  // set by wire() before the thread starts; read-only after
 
   boost::asio::io_context io_{1};
   std::unique_ptr<boost::asio::executor_work_guard<boost::asio::io_context::executor_type>> work_;

@@ -60,6 +60,27 @@ std::string_view to_string(mar_stage_kind k) {
   return "unknown";
 }
 
+std::string_view to_string(mar_message_type t) {
+  switch (t) {
+    case MAR_MSG_IMU:
+      return "imu";
+    case MAR_MSG_MOTION:
+      return "motion";
+    case MAR_MSG_GESTURE:
+      return "gesture";
+    case MAR_MSG_POSE:
+      return "pose";
+  }
+  return "unknown";
+}
+
+json message_type_names(uint32_t mask) {
+  json names = json::array();
+  for (const auto t : {MAR_MSG_IMU, MAR_MSG_MOTION, MAR_MSG_GESTURE, MAR_MSG_POSE})
+    if (mask & MAR_MASK(t)) names.push_back(to_string(t));
+  return names;
+}
+
 bool abi_compatible(mar_version plugin) {
   return plugin.major == MARIONETTE_ABI_MAJOR && plugin.minor <= MARIONETTE_ABI_MINOR;
 }
@@ -240,6 +261,8 @@ json registry::to_json() const {
                       {"status", to_string(t->status)},
                       {"reason", t->reason.empty() ? json(nullptr) : json(t->reason)},
                       {"module", t->module->origin},
+                      {"accepts", message_type_names(t->accepts)},
+                      {"emits", message_type_names(t->emits)},
                       {"params_schema", t->schema}});
   }
   return {{"host_abi", {{"major", MARIONETTE_ABI_MAJOR}, {"minor", MARIONETTE_ABI_MINOR}}},

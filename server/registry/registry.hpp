@@ -35,6 +35,10 @@ enum class stage_type_status {
 std::string_view to_string(module_status s);
 std::string_view to_string(stage_type_status s);
 std::string_view to_string(mar_stage_kind k);
+// "imu", "motion", "gesture", "pose".
+std::string_view to_string(mar_message_type t);
+// The names of the message types in a MAR_MASK() set, in type order.
+nlohmann::json message_type_names(uint32_t mask);
 
 struct module_record;
 

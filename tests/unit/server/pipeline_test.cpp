@@ -174,3 +174,49 @@ TEST_F(PipelineTest, AFullQueueDropsAndCounts) {
   EXPECT_EQ((c.named.at({"dropped", "queue_full"})), p.queue_dropped());
   EXPECT_EQ(p.stages()[1]->counters.received.load() + p.queue_dropped(), c.emitted);
 }
+
+// A stage that names its inputs receives only what they emit: a filter after a stage can replace
+// its output instead of doubling the traffic downstream.
+TEST_F(PipelineTest, ExplicitInputsReceiveOnlyFromTheStagesTheyName) {
+  pipeline::pipeline p(make_config(R"([
+      {"id": "s", "stage": "test.source", "params": {"count": 50, "rate_hz": 5000}},
+      {"id": "p", "stage": "test.poser"},
+      {"id": "poses", "stage": "test.failing", "params": {"fail_in": "never"}, "inputs": ["p"]},
+      {"id": "samples", "stage": "test.failing", "params": {"fail_in": "never"}, "inputs": ["s"]},
+      {"id": "all", "stage": "test.failing", "params": {"fail_in": "never"}}])"),
+                       "test.json", ::testing::TempDir() + "marionette-pipeline-test");
+  p.build(reg_);
+  p.start();
+  for (int i = 0; i < 400 && p.stages()[4]->counters.received.load() < 100; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  p.stop();
+  const auto& st = p.stages();
+  EXPECT_EQ(st[2]->counters.received.load(), 50u);   // the poses only
+  EXPECT_EQ(st[3]->counters.received.load(), 50u);   // the samples only
+  EXPECT_EQ(st[4]->counters.received.load(), 100u);  // every earlier stage, as without "inputs"
+  const json j = p.describe();
+  EXPECT_EQ(j["stages"][2]["inputs"], json::array({"p"}));
+  EXPECT_TRUE(j["stages"][4]["inputs"].is_null());
+  EXPECT_EQ(j["edges"], json::parse(R"([
+      {"from": "s", "to": "p", "types": ["imu"]},
+      {"from": "s", "to": "samples", "types": ["imu"]},
+      {"from": "s", "to": "all", "types": ["imu"]},
+      {"from": "p", "to": "poses", "types": ["pose"]},
+      {"from": "p", "to": "all", "types": ["pose"]}])"));
+}
+
+TEST_F(PipelineTest, InputsThatCannotFeedTheStageStopStartUp) {
+  EXPECT_EQ(startup_error_of(R"([
+      {"id": "s", "stage": "test.source"},
+      {"id": "p", "stage": "test.poser"},
+      {"id": "q", "stage": "test.poser", "inputs": ["p"]}])",
+                             reg_),
+            "test.json: pipeline[2].inputs: p emits [\"gesture\",\"pose\"] and test.poser accepts "
+            "[\"imu\",\"motion\"]: it would receive nothing");
+  EXPECT_EQ(startup_error_of(R"([
+      {"id": "f", "stage": "test.failing", "params": {"fail_in": "never"}},
+      {"id": "q", "stage": "test.poser", "inputs": ["f"]}])",
+                             reg_),
+            "test.json: pipeline[1].inputs: f emits nothing and test.poser accepts [\"imu\",\"motion\"]: it "
+            "would receive nothing");
+}

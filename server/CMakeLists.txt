@@ -2,6 +2,7 @@
 add_library(marionette_server STATIC
   config/json_schema.cpp
   config/config.cpp
+  config/path_params.cpp
   registry/registry.cpp
   pipeline/owned_message.cpp
   pipeline/pipeline.cpp
@@ -17,11 +18,14 @@ add_library(marionette_server STATIC
   ws/session.cpp
   daemon/metrics.cpp
   daemon/rest_bridge.cpp
+  daemon/own_files.cpp
   daemon/daemon.cpp)
 add_library(marionette::server ALIAS marionette_server)
 # GET /api/openapi.yaml serves api/openapi.yaml, embedded at build time.
 include(daemon/openapi_document.cmake)
 target_include_directories(marionette_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# A daemon run from its build tree serves the viewer from the source tree it was configured from.
+target_compile_definitions(marionette_server PRIVATE MARIONETTE_BUILD_TREE_WEB_DIR="${PROJECT_SOURCE_DIR}/web")
 target_compile_definitions(marionette_server PUBLIC
   MARIONETTE_VERSION="${PROJECT_VERSION}"
   BOOST_ASIO_NO_DEPRECATED

@@ -84,7 +84,7 @@ inline constexpr char recognizer_params_schema[] = R"json({
       }
     },
     "store_file": {"type": "string", "minLength": 1, "pattern": "^[A-Za-z0-9._-]+$", "default": "templates.json"},
-    "initial_templates": {"type": "string", "default": "", "description": "template export that seeds a data dir with no store yet (empty: start empty)"}
+    "initial_templates": {"type": "string", "format": "path", "default": "", "description": "template export that seeds a data dir with no store yet, relative to the config file (empty: start empty)"}
   }
 })json";
 

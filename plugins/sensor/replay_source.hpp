@@ -38,7 +38,7 @@ class replay_source final : public source_stage {
       "1.0.0",
       "IMU samples replayed from a file",
       R"({"type": "object", "additionalProperties": false, "required": ["file"], "properties": {)"
-      R"("file": {"type": "string", "minLength": 1, "description": "recording to play: csv, BROAD csv, json lines or binary"},)"
+      R"("file": {"type": "string", "format": "path", "minLength": 1, "description": "recording to play: csv, BROAD csv, json lines or binary; relative to the config file"},)"
       R"("loop": {"type": "boolean", "default": false, "description": "start again at the end"},)"
       R"("rate": {"oneOf": [{"type": "string", "enum": ["realtime", "max"]}, {"type": "number", "exclusiveMinimum": 0}], "default": "realtime", "description": "realtime, a speed factor, or max"},)"
       R"("format": {"type": "string", "enum": ["auto", "csv", "json", "binary"], "default": "auto", "description": "file format; auto goes by the extension"},)"

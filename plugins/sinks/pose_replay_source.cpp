@@ -30,9 +30,6 @@ pose_replay_source::pose_replay_source(sdk::host_ref host, const json& params)
       autostart_(params.value("autostart", true)) {
   host.declare("passes");
   host.declare("replayed");
-  if (fs::path(file_).is_relative() && !fs::exists(file_) && !host.data_dir().empty() &&
-      fs::exists(fs::path(host.data_dir()) / file_))
-    file_ = (fs::path(host.data_dir()) / file_).string();
   try {
     recording_ = parse_ndjson(read_pose_replay_file(file_));
   } catch (const recording_error& e) {

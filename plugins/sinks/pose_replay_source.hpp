@@ -34,7 +34,7 @@ class pose_replay_source final : public sdk::stage {
       "1.0.0",
       "plays a pose recording (NDJSON) back as pose frames at its recorded timing",
       R"({"type": "object", "additionalProperties": false, "required": ["file"], "properties": {)"
-      R"("file": {"type": "string", "minLength": 1, "description": "the NDJSON pose recording; a relative path is looked up in the working folder, then in the stage's data folder"},)"
+      R"("file": {"type": "string", "format": "path", "minLength": 1, "description": "the NDJSON pose recording; relative to the config file"},)"
       R"("rate": {"type": "number", "exclusiveMinimum": 0, "maximum": 1000, "default": 1, "description": "playback speed: 2 plays twice as fast as recorded"},)"
       R"("loop": {"type": "boolean", "default": false, "description": "start again after the last frame"},)"
       R"("autostart": {"type": "boolean", "default": true, "description": "play at start-up; false = only on POST /api/replays/poses/start"})"

@@ -30,7 +30,7 @@ class recorder_sink final : public sdk::stage {
       "1.0.0",
       "records poses (and samples, motion, gestures) to NDJSON and exports the poses as BVH",
       R"({"type": "object", "additionalProperties": false, "properties": {)"
-      R"("dir": {"type": "string", "default": "", "description": "folder of the recordings; empty = the stage's data folder"},)"
+      R"("dir": {"type": "string", "format": "path", "default": "", "description": "folder of the recordings, relative to the config file; empty = the stage's data folder"},)"
       R"("record": {"type": "string", "default": "", "description": "start recording under this name at start-up (saved at stop or shutdown); empty = only on request"},)"
       R"("topics": {"type": "array", "items": {"type": "string", "enum": ["pose", "gesture", "motion", "imu"]}, "minItems": 1, "default": ["pose"], "description": "the streams a recording holds unless the request names others: pose, gesture, motion, imu = sensor samples"},)"
       R"("max_frames": {"type": "integer", "minimum": 1, "maximum": 10000000, "default": 60000, "description": "messages (poses and others) kept per recording; later ones are counted as dropped"},)"

@@ -68,9 +68,9 @@ ica_stage::ica_stage(sdk::host_ref host, const nlohmann::json& params)
   host.declare("synthesized");
   host.declare("unmapped_gestures");
   host.declare("plain_playback", {"no_gesture_components"});
-  for (const std::string& p :
-       database_.load_folder(params.value("clips_dir", std::string("data/clips")), "folder"))
-    this->host().warn("clip skipped: " + p);
+  if (const std::string clips = params.value("clips_dir", std::string()); !clips.empty())
+    for (const std::string& p : database_.load_folder(clips, "folder"))
+      this->host().warn("clip skipped: " + p);
   for (const std::string& p : database_.load_uploads()) this->host().warn("uploaded clip skipped: " + p);
   if (!idle_clip_.empty()) {
     const clip_entry* idle = database_.find(idle_clip_);

@@ -25,8 +25,8 @@ class ica_stage final : public sdk::stage {
   "type": "object",
   "additionalProperties": false,
   "properties": {
-    "clips_dir": {"type": "string", "default": "data/clips", "description": "folder of BVH clips loaded at start"},
-    "initial_mappings": {"type": "string", "default": "", "description": "mappings file that seeds a data dir with no mappings yet; empty = start empty"},
+    "clips_dir": {"type": "string", "format": "path", "default": "", "description": "folder of BVH clips loaded at start, relative to the config file; empty = none, import them over REST"},
+    "initial_mappings": {"type": "string", "format": "path", "default": "", "description": "mappings file that seeds a data dir with no mappings yet, relative to the config file; empty = start empty"},
     "idle_clip": {"type": "string", "default": "", "description": "clip looped as the idle motion; empty = a relaxed standing pose"},
     "tick_interval": {"type": "number", "default": 0.0166667, "minimum": 0.001, "maximum": 1},
     "idle_after": {"type": "number", "default": 0.1, "minimum": 0, "maximum": 10, "description": "seconds without motion before the idle tick emits frames"},

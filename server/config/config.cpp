@@ -10,6 +10,7 @@
 #include <marionette/json_limits.hpp>
 
 #include "config/json_schema.hpp"
+#include "config/path_params.hpp"
 
 namespace marionette::config {
 
@@ -33,7 +34,7 @@ const char* const schema_text = R"json({
         "allowed_origins": {"type": "array", "default": [],
                             "items": {"type": "string", "pattern": "^[a-z][a-z0-9+.-]*://[^/?#@ ]+/?$"}},
         "data_dir": {"type": "string", "minLength": 1, "default": "var"},
-        "web_root": {"type": "string", "minLength": 1, "default": "web"},
+        "web_root": {"type": "string", "minLength": 1},
         "threads": {"type": "integer", "minimum": 1, "maximum": 64, "default": 2},
         "max_connections": {"type": "integer", "minimum": 1, "maximum": 100000, "default": 4096},
         "max_body_bytes": {"type": "integer", "minimum": 1024, "maximum": 1073741824, "default": 1048576},
@@ -54,7 +55,9 @@ const char* const schema_text = R"json({
         }
       }
     },
-    "plugin_dirs": {"type": "array", "items": {"type": "string", "minLength": 1}, "default": ["build/plugins"]},
+    "plugin_dirs": {"type": "array", "items": {"type": "string", "minLength": 1}, "default": []},
+    "plugin_overrides": {"type": "array", "default": [],
+                         "items": {"type": "string", "pattern": "^[a-z0-9_]+(\\.[a-z0-9_]+)+$"}},
     "pipeline": {"type": "array", "items": {"$comment": "stage"}},
     "pipelines": {
       "type": "array", "minItems": 1,
@@ -133,6 +136,13 @@ std::vector<stage_config> parse_stages(json& stages, const std::string& path,
 
 }  // namespace
 
+std::filesystem::path config_folder(const std::filesystem::path& file) {
+  if (file.empty()) return {};
+  std::error_code ec;
+  const auto absolute = std::filesystem::absolute(file, ec);
+  return ec ? file.parent_path() : absolute.parent_path();
+}
+
 const json& config_schema() {
   static const json schema = json::parse(schema_text);
   return schema;
@@ -150,8 +160,10 @@ daemon_config parse(const json& document, const std::filesystem::path& file) {
   if (s["api_token"].is_string()) cfg.server.api_token = s["api_token"].get<std::string>();
   for (const auto& h : s["allowed_hosts"]) cfg.server.allowed_hosts.push_back(h.get<std::string>());
   for (const auto& o : s["allowed_origins"]) cfg.server.allowed_origins.push_back(o.get<std::string>());
-  cfg.server.data_dir = s["data_dir"].get<std::string>();
-  cfg.server.web_root = s["web_root"].get<std::string>();
+  // Relative paths are the config file's, wherever the daemon was started from.
+  const std::filesystem::path base = config_folder(file);
+  cfg.server.data_dir = resolve_against(s["data_dir"].get<std::string>(), base);
+  if (s.contains("web_root")) cfg.server.web_root = resolve_against(s["web_root"].get<std::string>(), base);
   cfg.server.threads = s["threads"].get<uint32_t>();
   cfg.server.max_connections = s["max_connections"].get<uint32_t>();
   cfg.server.max_body_bytes = s["max_body_bytes"].get<uint64_t>();
@@ -167,7 +179,9 @@ daemon_config parse(const json& document, const std::filesystem::path& file) {
   cfg.server.websocket.idle_timeout = ws["idle_timeout"].get<double>();
   cfg.server.websocket.send_buffer = ws["send_buffer"].get<uint32_t>();
 
-  for (const auto& dir : doc["plugin_dirs"]) cfg.plugin_dirs.emplace_back(dir.get<std::string>());
+  for (const auto& dir : doc["plugin_dirs"])
+    cfg.plugin_dirs.push_back(resolve_against(dir.get<std::string>(), base));
+  for (const auto& id : doc["plugin_overrides"]) cfg.plugin_overrides.insert(id.get<std::string>());
 
   const bool single = doc.contains("pipeline");
   if (single && doc.contains("pipelines"))

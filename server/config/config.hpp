@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -37,14 +38,14 @@ struct server_settings {
   std::optional<std::string> api_token;      // mutating requests and /ws need it ("Authorization: Bearer")
   std::vector<std::string> allowed_hosts;    // Host names accepted besides IP addresses and localhost
   std::vector<std::string> allowed_origins;  // Origins accepted besides loopback ones and the daemon's own
-  std::filesystem::path data_dir = "var";
-  std::filesystem::path web_root = "web";
-  uint32_t threads = 2;                   // network I/O threads
-  uint32_t max_connections = 4096;        // HTTP and WebSocket together
-  uint64_t max_body_bytes = 1024 * 1024;  // request body limit (413 beyond)
-  uint32_t max_header_bytes = 8 * 1024;   // request header limit (431 beyond)
-  double read_timeout = 15.0;             // s to receive a whole request (slow clients closed)
-  double keep_alive_timeout = 60.0;       // s an idle keep-alive connection is kept
+  std::filesystem::path data_dir = "var";    // relative paths in the file are the file's folder's
+  std::filesystem::path web_root;            // empty: the viewer installed with the daemon
+  uint32_t threads = 2;                      // network I/O threads
+  uint32_t max_connections = 4096;           // HTTP and WebSocket together
+  uint64_t max_body_bytes = 1024 * 1024;     // request body limit (413 beyond)
+  uint32_t max_header_bytes = 8 * 1024;      // request header limit (431 beyond)
+  double read_timeout = 15.0;                // s to receive a whole request (slow clients closed)
+  double keep_alive_timeout = 60.0;          // s an idle keep-alive connection is kept
   uint32_t max_requests_per_connection = 1000;
   uint32_t max_queued_requests = 64;  // REST requests waiting for a pipeline's thread (503 beyond)
   websocket_settings websocket;
@@ -69,9 +70,13 @@ struct pipeline_config {
 struct daemon_config {
   std::filesystem::path file;  // where it was read from ("" when built in memory)
   server_settings server;
-  std::vector<std::filesystem::path> plugin_dirs;
+  std::vector<std::filesystem::path> plugin_dirs;  // searched after the daemon's own module folder
+  std::set<std::string> plugin_overrides;          // shipped stage ids that those modules may replace
   std::vector<pipeline_config> pipelines;
 };
+
+// The folder relative paths of `file` resolve against (absolute); empty for an in-memory config.
+std::filesystem::path config_folder(const std::filesystem::path& file);
 
 // The JSON Schema of the config file (also served for documentation).
 const nlohmann::json& config_schema();

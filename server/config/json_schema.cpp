@@ -35,6 +35,7 @@ const std::set<std::string>& known_keywords() {
                                           "description",
                                           "title",
                                           "examples",
+                                          "format",
                                           "$schema",
                                           "$comment"};
   return keys;
@@ -234,6 +235,8 @@ std::optional<schema_error> check_schema(const json& schema, const std::string& 
       if (!item.is_array() || item.empty()) return fail(child(path, key), "must be a non-empty array");
       for (size_t i = 0; i < item.size(); ++i)
         if (auto e = check_schema(item[i], index(child(path, key), i))) return e;
+    } else if (key == "format") {
+      if (!item.is_string()) return fail(child(path, key), "must be a string");
     } else if (key == "required" || key == "enum") {
       if (!item.is_array()) return fail(child(path, key), "must be an array");
     } else if (key == "pattern") {

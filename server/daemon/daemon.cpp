@@ -18,6 +18,7 @@
 #include "config/config.hpp"
 #include "daemon/metrics.hpp"
 #include "daemon/openapi_document.hpp"
+#include "daemon/own_files.hpp"
 #include "daemon/rest_bridge.hpp"
 #include "http/server.hpp"
 #include "pipeline/pipeline.hpp"
@@ -214,7 +215,18 @@ int serve(const serve_options& options) {
     return 2;
   }
 
+  // The daemon's own modules first: their stage ids are taken only where plugin_overrides says.
+  const own_files own = find_own_files();
+  if (own.plugin_dir.empty())
+    spdlog::warn("no module folder found beside {}; only plugin_dirs and --plugin-dir are searched",
+                 std::filesystem::read_symlink("/proc/self/exe", ec).string());
+  else
+    d.reg.scan({own.plugin_dir}, true);
+  d.reg.allow_overrides(d.cfg.plugin_overrides);
   d.reg.scan(d.cfg.plugin_dirs);
+  if (d.cfg.server.web_root.empty()) d.cfg.server.web_root = own.web_root;
+  if (d.cfg.server.web_root.empty())
+    spdlog::warn("no viewer found beside the executable and no server.web_root set: the page is not served");
   try {
     for (auto& pc : d.cfg.pipelines) {
       auto p = std::make_unique<pipeline::pipeline>(pc, d.cfg.file, d.cfg.server.data_dir);

@@ -11,6 +11,7 @@ namespace marionette::http {
 namespace fs = std::filesystem;
 
 static_files::static_files(fs::path root) {
+  if (root.empty()) return;  // no viewer: serve nothing, never the working folder
   std::error_code ec;
   root_ = fs::weakly_canonical(fs::absolute(root), ec);
   if (ec) root_ = fs::absolute(root);
@@ -50,6 +51,8 @@ response static_files::serve(const request& req, std::string_view raw_path) cons
       return error_response(beast_http::status::not_found, "not found", std::string(raw_path), version);
     i = j;
   }
+  if (root_.empty())
+    return error_response(beast_http::status::not_found, "not found", std::string(raw_path), version);
   std::string relative = decoded->substr(1);
   if (relative.empty() || relative.back() == '/') relative += "index.html";
   fs::path file = root_ / relative;

@@ -13,6 +13,7 @@
 #include <marionette/atomic_file.hpp>
 
 #include "config/json_schema.hpp"
+#include "config/path_params.hpp"
 #include "pipeline/owned_message.hpp"
 
 namespace marionette::pipeline {
@@ -162,6 +163,7 @@ void pipeline::build(const registry::registry& reg) {
       set_failed(stage_status::bad_params, fmt::format("{}: {}", e->path, e->message));
       continue;
     }
+    config::resolve_path_params(slot.type->schema, slot.params, config::config_folder(config_file_));
     slot.data_dir = (data_dir_ / config_.name / slot.config.id).string();
     std::error_code ec;
     std::filesystem::create_directories(slot.data_dir, ec);

@@ -38,6 +38,8 @@ std::string_view to_string(stage_type_status s) {
       return "ok";
     case stage_type_status::duplicate:
       return "duplicate";
+    case stage_type_status::overridden:
+      return "overridden";
     case stage_type_status::bad_schema:
       return "bad_schema";
   }
@@ -157,10 +159,7 @@ void registry::read_factory(module_record& m) {
       t->status = stage_type_status::bad_schema;
       t->reason = fmt::format("params_schema is not valid JSON: {}", e.what());
     }
-    if (t->status == stage_type_status::ok && find(t->id)) {
-      t->status = stage_type_status::duplicate;
-      t->reason = fmt::format("stage \"{}\" is already provided by {}", t->id, find(t->id)->module->origin);
-    }
+    if (t->status == stage_type_status::ok) claim_id(*t);
     if (t->status != stage_type_status::ok)
       spdlog::warn("plugin {}: stage {}: {}: {}", m.origin, t->id, to_string(t->status), t->reason);
     m.stage_ids.push_back(t->id);
@@ -168,8 +167,32 @@ void registry::read_factory(module_record& m) {
   }
 }
 
-const module_record& registry::load(const std::filesystem::path& file) {
+// The first module to offer an id keeps it. A shipped id goes to a later module only when the
+// config asks for it: a plugin named like a built-in stage must not replace it by accident.
+void registry::claim_id(stage_type& t) {
+  stage_type* holder = nullptr;
+  for (const auto& other : types_)
+    if (other->id == t.id && other->status == stage_type_status::ok) holder = other.get();
+  if (!holder) return;
+  if (holder->module->shipped && !t.module->shipped && overrides_.contains(t.id)) {
+    holder->status = stage_type_status::overridden;
+    holder->reason = fmt::format("replaced by {} (plugin_overrides)", t.module->origin);
+    spdlog::warn("plugin {}: stage {} replaces the shipped one from {} (plugin_overrides)", t.module->origin,
+                 t.id, holder->module->origin);
+    return;
+  }
+  t.status = stage_type_status::duplicate;
+  t.reason = fmt::format("stage \"{}\" is already provided by {}", t.id, holder->module->origin);
+  if (holder->module->shipped)
+    t.reason += fmt::format(
+        ", one of Marionette's own stages: give yours a vendor-prefixed id (e.g. org.example.{}), or list "
+        "\"{}\" in the config's plugin_overrides to replace the shipped one",
+        t.id.substr(t.id.rfind('.') + 1), t.id);
+}
+
+const module_record& registry::load(const std::filesystem::path& file, bool shipped) {
   module_record& m = create_record(file.string());
+  m.shipped = shipped;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
     m.status = module_status::not_found;
@@ -211,7 +234,7 @@ const module_record& registry::add_static(const mar_plugin_entry* entry, std::st
   return report(m);
 }
 
-void registry::scan(const std::vector<std::filesystem::path>& dirs) {
+void registry::scan(const std::vector<std::filesystem::path>& dirs, bool shipped) {
   for (const auto& dir : dirs) {
     std::error_code ec;
     // --plugin-dir often names the config's own directory again; its modules load once.
@@ -231,7 +254,7 @@ void registry::scan(const std::vector<std::filesystem::path>& dirs) {
     for (const auto& e : std::filesystem::directory_iterator(dir, ec))
       if (e.is_regular_file() && e.path().extension() == ".so") files.push_back(e.path());
     std::sort(files.begin(), files.end());
-    for (const auto& f : files) load(f);
+    for (const auto& f : files) load(f, shipped);
   }
 }
 
@@ -245,6 +268,7 @@ json registry::to_json() const {
   json modules = json::array();
   for (const auto& m : modules_) {
     modules.push_back({{"origin", m->origin},
+                       {"shipped", m->shipped},
                        {"status", to_string(m->status)},
                        {"reason", m->reason.empty() ? json(nullptr) : json(m->reason)},
                        {"name", m->name},

@@ -29,6 +29,7 @@ enum class module_status {
 enum class stage_type_status {
   ok,
   duplicate,   // another module already provides this stage id
+  overridden,  // a shipped stage that the config lets another module replace (plugin_overrides)
   bad_schema,  // the descriptor's params_schema is not valid (reason says where)
 };
 
@@ -59,7 +60,8 @@ struct stage_type {
 
 // One module (a .so file, or a statically registered entry).
 struct module_record {
-  std::string origin;  // file path, or "static:<name>"
+  std::string origin;    // file path, or "static:<name>"
+  bool shipped = false;  // one of the daemon's own modules (found beside its executable)
   module_status status = module_status::ok;
   std::string reason;
   std::string name;
@@ -83,9 +85,13 @@ class registry {
 
   // Loads every *.so in each directory (sorted by name); a directory already scanned (by its
   // canonical path) is skipped. A missing directory is recorded as a module with status not_found.
-  void scan(const std::vector<std::filesystem::path>& dirs);
+  // `shipped`: the daemon's own modules, whose stage ids another module may take only when
+  // allow_overrides() names them.
+  void scan(const std::vector<std::filesystem::path>& dirs, bool shipped = false);
   // Loads one module file.
-  const module_record& load(const std::filesystem::path& file);
+  const module_record& load(const std::filesystem::path& file, bool shipped = false);
+  // Stage ids of shipped modules that modules loaded later may replace (the config's plugin_overrides).
+  void allow_overrides(std::set<std::string> ids) { overrides_ = std::move(ids); }
   // Registers an entry linked into the process.
   const module_record& add_static(const mar_plugin_entry* entry, std::string_view origin);
 
@@ -102,10 +108,12 @@ class registry {
   module_record& create_record(std::string origin);
   const module_record& report(const module_record& m) const;
   void read_factory(module_record& record);
+  void claim_id(stage_type& type);
 
   std::vector<std::unique_ptr<module_record>> modules_;
   std::vector<std::unique_ptr<stage_type>> types_;
   std::set<std::filesystem::path> scanned_dirs_;
+  std::set<std::string> overrides_;
 };
 
 }  // namespace marionette::registry

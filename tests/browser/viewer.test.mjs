@@ -249,7 +249,12 @@ test('the page recovers after the daemon restarts', async () => {
 test('with an api_token, the page asks for it, then streams and writes with the saved token', async () => {
   const dir = path.join(path.dirname(process.env.MARIONETTE_DATA_DIR), 'token');
   fs.mkdirSync(path.join(dir, 'data'), { recursive: true });
-  const config = JSON.parse(fs.readFileSync(process.env.MARIONETTE_CONFIG || 'config/default.json', 'utf8'));
+  const source = process.env.MARIONETTE_CONFIG || 'config/default.json';
+  const config = JSON.parse(fs.readFileSync(source, 'utf8'));
+  // The copy lives elsewhere: its stages' relative paths must still name the files beside the original.
+  for (const stage of config.pipeline)
+    for (const [key, value] of Object.entries(stage.params || {}))
+      if (typeof value === 'string' && value.startsWith('../')) stage.params[key] = path.resolve(path.dirname(source), value);
   config.server.api_token = 'browser-secret-1';
   fs.writeFileSync(path.join(dir, 'config.json'), JSON.stringify(config));
   const options = { config: path.join(dir, 'config.json'), data_dir: path.join(dir, 'data'),

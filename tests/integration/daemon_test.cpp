@@ -40,10 +40,16 @@ TEST(Daemon, HealthPluginsAndPipelineCountersAdvance) {
   EXPECT_EQ(health.headers.at("content-type"), "application/json");
   EXPECT_EQ(health.json()["status"], "ok");
 
+  // The daemon's own modules (found beside its executable, shipped) and the config's test stages.
   const json plugins = http_get(d.port(), "/api/plugins").json();
-  ASSERT_EQ(plugins["modules"].size(), 1u);
-  EXPECT_EQ(plugins["modules"][0]["status"], "ok");
-  EXPECT_EQ(plugins["modules"][0]["name"], "marionette-test-stages");
+  std::map<std::string, bool> shipped;
+  for (const auto& m : plugins["modules"]) {
+    EXPECT_EQ(m["status"], "ok") << m["origin"];
+    shipped[m["name"].get<std::string>()] = m["shipped"].get<bool>();
+  }
+  EXPECT_EQ(shipped.size(), 6u);
+  EXPECT_FALSE(shipped.at("marionette-test-stages"));
+  EXPECT_TRUE(shipped.at("marionette-fusion"));
   EXPECT_EQ(plugins["configured"][0]["status"], "ok");
   EXPECT_EQ(plugins["configured"][1]["stage"], "test.poser");
 

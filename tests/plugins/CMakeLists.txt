@@ -10,6 +10,12 @@ target_link_libraries(marionette_test_stages PRIVATE marionette_test_stages_core
 set_target_properties(marionette_test_stages PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/plugins)
 
+# A module whose stage takes a shipped stage's id (the registry's override rule).
+add_library(shadow_fusion MODULE shadow_fusion.cpp)
+target_link_libraries(shadow_fusion PRIVATE marionette::api)
+set_target_properties(shadow_fusion PROPERTIES PREFIX "" CXX_VISIBILITY_PRESET hidden
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests/shadow-plugins)
+
 set(broken_kinds no_entry newer_minor other_major init_fails no_factory bad_schema)
 set(kind 0)
 foreach(name ${broken_kinds})
@@ -21,7 +27,7 @@ foreach(name ${broken_kinds})
   list(APPEND broken_targets broken_${name})
   math(EXPR kind "${kind} + 1")
 endforeach()
-add_custom_target(marionette_test_plugins DEPENDS marionette_test_stages ${broken_targets})
+add_custom_target(marionette_test_plugins DEPENDS marionette_test_stages shadow_fusion ${broken_targets})
 
 # plugin.h is a C ABI: it must compile as C11 with every warning an error.
 add_library(marionette_plugin_h_c11 OBJECT plugin_h_c11.c)

@@ -55,6 +55,7 @@ void check_schema(const nlohmann::json& schema, const std::string& where) {
                                              "minItems",
                                              "maxItems",
                                              "oneOf",
+                                             "format",
                                              "description"};
   ASSERT_TRUE(schema.is_object()) << where;
   for (const auto& [key, value] : schema.items()) EXPECT_TRUE(allowed.count(key)) << where << ": " << key;

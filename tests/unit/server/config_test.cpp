@@ -27,11 +27,13 @@ TEST(Config, DefaultsMatchTheDocumentedContract) {
   EXPECT_EQ(cfg.server.bind, "127.0.0.1");
   EXPECT_EQ(cfg.server.port, 8080);
   EXPECT_FALSE(cfg.server.api_token);
-  EXPECT_EQ(cfg.server.data_dir, "var");
+  // Relative to the config file's folder, as every path in it.
+  EXPECT_EQ(cfg.server.data_dir, std::filesystem::current_path() / "var");
+  EXPECT_TRUE(cfg.server.web_root.empty());  // the viewer installed with the daemon
   EXPECT_EQ(cfg.server.max_body_bytes, 1024u * 1024u);
   EXPECT_EQ(cfg.server.max_header_bytes, 8u * 1024u);
-  ASSERT_EQ(cfg.plugin_dirs.size(), 1u);
-  EXPECT_EQ(cfg.plugin_dirs[0], "build/plugins");
+  EXPECT_TRUE(cfg.plugin_dirs.empty());  // the daemon's own modules are always searched
+  EXPECT_TRUE(cfg.plugin_overrides.empty());
   ASSERT_EQ(cfg.pipelines.size(), 1u);
   EXPECT_EQ(cfg.pipelines[0].name, "default");
   EXPECT_TRUE(cfg.pipelines[0].stages.empty());
@@ -77,6 +79,48 @@ TEST(Config, EachKindOfBadConfigHasItsExactMessage) {
             "config/test.json: pipelines[1].name: duplicate pipeline name \"a\"");
   EXPECT_EQ(error_of(R"({"pipelines": [{"name": "a", "stages": [{"id": 1, "stage": "a.b"}]}]})"),
             "config/test.json: pipelines[0].stages[0].id: expected string, got integer");
+}
+
+// A config copied elsewhere keeps naming the files beside it, whatever the daemon's working folder.
+TEST(Config, RelativePathsAreTheConfigFilesFolders) {
+  const auto cfg = parse(json::parse(R"({"server": {"data_dir": "state", "web_root": "../web"},
+      "plugin_dirs": ["mods", "/opt/mods"]})"),
+                         "/etc/marionette/main.json");
+  EXPECT_EQ(cfg.server.data_dir, "/etc/marionette/state");
+  EXPECT_EQ(cfg.server.web_root, "/etc/web");
+  ASSERT_EQ(cfg.plugin_dirs.size(), 2u);
+  EXPECT_EQ(cfg.plugin_dirs[0], "/etc/marionette/mods");
+  EXPECT_EQ(cfg.plugin_dirs[1], "/opt/mods");
+  // An in-memory config has no folder: its paths stay as written.
+  EXPECT_EQ(parse(json::parse(R"({"server": {"data_dir": "state"}})"), "").server.data_dir, "state");
+}
+
+// "inputs" may name only earlier stages of the same pipeline, each once.
+TEST(Config, InputsNameEarlierStagesOnly) {
+  const auto cfg = parse(json::parse(R"({"pipeline": [
+      {"id": "a", "stage": "x.y"}, {"id": "b", "stage": "x.y", "inputs": ["a"]}, {"id": "c", "stage": "x.y", "inputs": []}]})"),
+                         "x.json");
+  EXPECT_FALSE(cfg.pipelines[0].stages[0].inputs);
+  EXPECT_EQ(cfg.pipelines[0].stages[1].inputs, std::vector<std::string>{"a"});
+  EXPECT_EQ(cfg.pipelines[0].stages[2].inputs, std::vector<std::string>{});
+  EXPECT_EQ(
+      error_of(
+          R"({"pipeline": [{"id": "a", "stage": "x.y", "inputs": ["b"]}, {"id": "b", "stage": "x.y"}]})"),
+      "config/test.json: pipeline[0].inputs[0]: \"b\" is not an earlier stage of this pipeline (it is the "
+      "first stage)");
+  EXPECT_EQ(
+      error_of(R"({"pipeline": [{"id": "a", "stage": "x.y"}, {"id": "b", "stage": "x.y"},
+                                      {"id": "c", "stage": "x.y", "inputs": ["a", "smooth"]}]})"),
+      "config/test.json: pipeline[2].inputs[1]: \"smooth\" is not an earlier stage of this pipeline (the "
+      "stages before it: a, b)");
+  EXPECT_EQ(error_of(R"({"pipeline": [{"id": "a", "stage": "x.y", "inputs": ["a"]}]})"),
+            "config/test.json: pipeline[0].inputs[0]: \"a\" is this stage itself");
+  EXPECT_EQ(
+      error_of(
+          R"({"pipeline": [{"id": "a", "stage": "x.y"}, {"id": "b", "stage": "x.y", "inputs": ["a", "a"]}]})"),
+      "config/test.json: pipeline[1].inputs[1]: \"a\" is listed twice");
+  EXPECT_EQ(error_of(R"({"pipeline": [{"id": "a", "stage": "x.y", "inputs": "b"}]})"),
+            "config/test.json: pipeline[0].inputs: expected array, got string");
 }
 
 TEST(Config, InvalidJsonNamesTheFileAndLine) {

@@ -102,3 +102,38 @@ TEST(Registry, AMissingPluginDirectoryIsRecorded) {
   EXPECT_EQ(reg.modules()[0]->status, module_status::not_found);
   EXPECT_EQ(reg.modules()[0]->reason, "plugin directory does not exist");
 }
+
+// A module named like one of the daemon's own stages is refused unless the config asks for the
+// replacement: a third-party plugin must not change what a shipped stage id means by accident.
+TEST(Registry, AShippedStageIdIsReplacedOnlyWhenTheConfigSaysSo) {
+  {
+    plugin_registry reg;
+    reg.scan({good_dir}, true);
+    const auto& added = reg.add_static(test_stages_entry(), "third-party");
+    EXPECT_EQ(reg.find("test.source")->module->origin, reg.modules()[0]->origin);
+    for (const auto& t : reg.stage_types()) {
+      if (t->module != &added) continue;
+      EXPECT_EQ(t->status, stage_type_status::duplicate) << t->id;
+      EXPECT_NE(
+          t->reason.find("one of Marionette's own stages: give yours a vendor-prefixed id (e.g. "
+                         "org.example." +
+                         t->id.substr(5) + "), or list \"" + t->id + "\" in the config's plugin_overrides"),
+          std::string::npos)
+          << t->reason;
+    }
+    EXPECT_TRUE(reg.modules()[0]->shipped);
+    EXPECT_FALSE(added.shipped);
+  }
+  plugin_registry reg;
+  reg.scan({good_dir}, true);
+  reg.allow_overrides({"test.source"});
+  const auto& added = reg.add_static(test_stages_entry(), "third-party");
+  EXPECT_EQ(reg.find("test.source")->module, &added);
+  EXPECT_EQ(reg.find("test.poser")->module, reg.modules()[0].get());
+  for (const auto& t : reg.stage_types())
+    if (t->id == "test.source" && t->module != &added) {
+      EXPECT_EQ(t->status, stage_type_status::overridden);
+      EXPECT_EQ(t->reason, "replaced by static:third-party (plugin_overrides)");
+    }
+  EXPECT_EQ(reg.to_json()["modules"][0]["shipped"], true);
+}

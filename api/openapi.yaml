@@ -11,11 +11,15 @@ info:
     is set, every mutating request and `/ws` need it (`Authorization: Bearer <token>`; `/ws` also
     takes `?token=`). Every request passes a Host check (403 `host not allowed`), every mutating
     request and upgrade an Origin check (403 `origin not allowed`); JSON bodies need
-    `application/json` (415) and nest at most 64 levels (400); see docs/api.md, "Security". A stage's resources
-    exist only while a stage that serves them is in the pipeline; `GET /api/routes` lists what
-    a running daemon serves. docs/api.md is the prose version of this file. The messages of the
-    stream are in components.schemas (SkeletonMessage, PoseMessage, GestureMessage, MotionMessage,
-    ImuMessage, BinaryPose); a pose recording holds the same messages, one per line.
+    `application/json` (415) and nest at most 64 levels (400); see docs/api.md, "Security". A
+    stage's resources exist only while a stage that serves them is in the pipeline; `GET
+    /api/routes` lists what a running daemon serves. Every stage route is also served under its
+    stage instance's own prefix, `/api/pipelines/{pipeline}/stages/{id}/...` (`/api/templates` of
+    the stage `recognizer` is `/api/pipelines/default/stages/recognizer/templates`); its plain
+    pattern is the first instance's. The served document lists those too. docs/api.md is the
+    prose version of this file. The messages of the stream are in components.schemas
+    (SkeletonMessage, PoseMessage, GestureMessage, MotionMessage, ImuMessage, BinaryPose); a pose
+    recording holds the same messages, one per line.
 servers:
   - url: http://127.0.0.1:8080
 security:
@@ -68,6 +72,7 @@ paths:
                       required: [origin, status, reason]
                       properties:
                         origin: {type: string}
+                        shipped: {type: boolean, description: "one of the daemon's own modules (found beside its executable)"}
                         status: {type: string, enum: [ok, not_found, load_failed, missing_entry, incompatible_abi, init_failed, no_factory]}
                         reason: {type: string, nullable: true}
                         name: {type: string}
@@ -84,9 +89,11 @@ paths:
                         kind: {type: string, enum: [sensor, fusion, recognizer, synthesizer, sink]}
                         version: {type: string}
                         description: {type: string}
-                        status: {type: string, enum: [ok, duplicate, bad_schema]}
+                        status: {type: string, enum: [ok, duplicate, overridden, bad_schema], description: "duplicate: another module has the id (a shipped id is kept unless plugin_overrides names it); overridden: a shipped stage replaced as plugin_overrides asks"}
                         reason: {type: string, nullable: true}
                         module: {type: string, description: "the module's origin"}
+                        accepts: {type: array, items: {$ref: "#/components/schemas/MessageType"}}
+                        emits: {type: array, items: {$ref: "#/components/schemas/MessageType"}}
                         params_schema: {type: object}
                   configured:
                     type: array
@@ -115,10 +122,20 @@ paths:
             application/json:
               schema:
                 type: object
-                required: [name, running, stages, queue, pipelines]
+                required: [name, running, stages, edges, queue, pipelines]
                 properties:
                   name: {type: string}
                   running: {type: boolean}
+                  edges:
+                    type: array
+                    description: the graph as it runs, one edge per pair of live stages that messages flow between
+                    items:
+                      type: object
+                      required: [from, to, types]
+                      properties:
+                        from: {type: string}
+                        to: {type: string}
+                        types: {type: array, items: {$ref: "#/components/schemas/MessageType"}}
                   stages:
                     type: array
                     items:
@@ -132,7 +149,8 @@ paths:
                         status: {type: string, enum: [ok, not_found, bad_params, create_failed, start_failed, stopped]}
                         reason: {type: string, nullable: true}
                         required: {type: boolean}
-                        params: {type: object}
+                        inputs: {type: array, nullable: true, items: {type: string}, description: "the earlier stages it takes input from; null = every earlier stage"}
+                        params: {type: object, description: "effective: defaults filled in, relative paths resolved against the config file's folder"}
                         counters:
                           type: object
                           properties:
@@ -217,13 +235,20 @@ paths:
                         pattern: {type: string, description: "path with {name} segments"}
                         mutating: {type: boolean, description: "needs the API token when one is set"}
                         consumes: {type: string, nullable: true, description: "required body media type"}
-              example: {"routes": [{"method": "GET", "pattern": "/api/health", "mutating": false, "consumes": null}]}
+                        stage: {type: string, nullable: true, description: "pipeline/stage id of the stage instance that serves it; null for the daemon's own"}
+              example: {"routes": [{"method": "GET", "pattern": "/api/health", "mutating": false, "consumes": null, "stage": null},
+                                   {"method": "GET", "pattern": "/api/pipelines/default/stages/recognizer/templates", "mutating": false, "consumes": null, "stage": "default/recognizer"}]}
         "403": {$ref: "#/components/responses/Forbidden"}
   /api/openapi.yaml:
     get:
       operationId: getOpenApiDocument
       tags: [daemon]
-      summary: This document, as built into the daemon
+      summary: This document, with the routes of the stages that run
+      description: >-
+        The document built into the daemon, plus every route of every running stage instance: at
+        its own pattern (when this document does not already have it) and under the instance's
+        prefix, /api/pipelines/{pipeline}/stages/{id}/..., as the stage's module describes it
+        (marionette.openapi/1) or with a generated entry.
       responses:
         "200":
           description: the OpenAPI 3 document
@@ -864,6 +889,10 @@ components:
             - {type: string, nullable: true}
             - {type: object}
       example: {"error": "no such recording", "detail": "take-9"}
+    MessageType:
+      type: string
+      description: a kind of message stages exchange (plugin.h's mar_message_type)
+      enum: [imu, motion, gesture, pose]
     AbiVersion:
       type: object
       required: [major, minor]

@@ -19,6 +19,7 @@ add_library(marionette_server STATIC
   daemon/metrics.cpp
   daemon/rest_bridge.cpp
   daemon/own_files.cpp
+  daemon/served_openapi.cpp
   daemon/daemon.cpp)
 add_library(marionette::server ALIAS marionette_server)
 # GET /api/openapi.yaml serves api/openapi.yaml, embedded at build time.
@@ -32,6 +33,7 @@ target_compile_definitions(marionette_server PUBLIC
   BOOST_BEAST_USE_STD_STRING_VIEW)
 target_link_libraries(marionette_server PUBLIC
   marionette::api Boost::headers spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+target_link_libraries(marionette_server PRIVATE yaml-cpp)
 
 add_executable(marionette cli/main.cpp cli/commands.cpp)
 target_link_libraries(marionette PRIVATE marionette::server CLI11::CLI11)

@@ -45,6 +45,7 @@ extern "C" {
 #define MARIONETTE_EXT_REST "marionette.rest/1"
 #define MARIONETTE_EXT_SKELETON "marionette.skeleton/1"
 #define MARIONETTE_EXT_STATE "marionette.state/1"
+#define MARIONETTE_EXT_OPENAPI "marionette.openapi/1"
 
 #if defined(_WIN32)
 #define MARIONETTE_EXPORT __declspec(dllexport)
@@ -371,6 +372,18 @@ typedef struct mar_rest_extension {
   void (*handle)(mar_stage* stage, uint32_t route, const mar_http_request* request,
                  const mar_http_responder* responder);
 } mar_rest_extension;
+
+/* marionette.openapi/1: the OpenAPI 3.0 description of the routes of marionette.rest/1, which the
+ * daemon adds to the document it serves (GET /api/openapi.yaml), under each route's own pattern and
+ * the stage instance's prefix (/api/pipelines/{pipeline}/stages/{id}/...). A route it does not
+ * describe is listed with a generated summary. */
+typedef struct mar_openapi_extension {
+  /* [main-thread] A JSON object text: OpenAPI Path Item Objects keyed by route pattern (as in
+   * mar_rest_route.pattern), e.g. {"/api/smooth/state": {"get": {"summary": ..., "responses": ...}}}.
+   * Schemas are inline or refer to the daemon's components ("#/components/schemas/Error").
+   * Valid while the stage lives. */
+  const char* (*paths)(const mar_stage* stage);
+} mar_openapi_extension;
 
 /* marionette.skeleton/1: the avatar skeleton a stage's pose frames use. */
 typedef struct mar_skeleton_extension {

@@ -125,6 +125,7 @@ class host_ref {
 
   std::string data_dir() const { return host_->data_dir ? host_->data_dir : ""; }
   std::string stage_id() const { return host_->stage_id ? host_->stage_id : ""; }
+  std::string pipeline_name() const { return host_->pipeline_name ? host_->pipeline_name : ""; }
 
  private:
   static mar_message make(mar_message_type type, const void* data) {
@@ -219,7 +220,19 @@ class rest_service {
     extension_.route_count = static_cast<uint32_t>(routes_.size());
     extension_.routes = routes_.data();
   }
+  // Describes the routes of `pattern` for the daemon's OpenAPI document: a Path Item Object, e.g.
+  // {{"get", {{"summary", "..."}, {"responses", {{"200", {{"description", "..."}}}}}}}}.
+  void document(const std::string& pattern, nlohmann::json path_item) {
+    openapi_[pattern] = std::move(path_item);
+    openapi_text_ = openapi_.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  }
   bool empty() const { return entries_.empty(); }
+  bool documented() const { return !openapi_.empty(); }
+  const mar_openapi_extension* openapi_extension(const char* (*paths)(const mar_stage*)) {
+    openapi_ext_.paths = paths;
+    return &openapi_ext_;
+  }
+  const char* openapi_text() const { return openapi_text_.c_str(); }
   const mar_rest_extension* extension(void (*handle)(mar_stage*, uint32_t, const mar_http_request*,
                                                      const mar_http_responder*)) {
     extension_.handle = handle;
@@ -271,6 +284,9 @@ class rest_service {
   std::vector<entry> entries_;
   std::vector<mar_rest_route> routes_;
   mar_rest_extension extension_{};
+  nlohmann::json openapi_ = nlohmann::json::object();
+  std::string openapi_text_;
+  mar_openapi_extension openapi_ext_{};
 };
 
 // Base class of C++ stages. Override what the stage does; the defaults do nothing.
@@ -367,10 +383,15 @@ inline void stop_thunk(mar_stage* s) {
   object.host().error(std::string("stop failed: ") + error.message);
 }
 inline void destroy_thunk(mar_stage* s) { delete box_of(s); }
+inline const char* openapi_paths_thunk(const mar_stage* s) {
+  return box_of(s)->object->rest().openapi_text();
+}
 inline const void* extension_thunk(const mar_stage* s, const char* id) {
   stage& object = *box_of(s)->object;
   if (std::strcmp(id, MARIONETTE_EXT_REST) == 0)
     return object.rest().empty() ? nullptr : object.rest().extension(&rest_handle);
+  if (std::strcmp(id, MARIONETTE_EXT_OPENAPI) == 0)
+    return object.rest().documented() ? object.rest().openapi_extension(&openapi_paths_thunk) : nullptr;
   try {
     return object.extension(id);
   } catch (...) {

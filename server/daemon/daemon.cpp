@@ -20,6 +20,7 @@
 #include "daemon/openapi_document.hpp"
 #include "daemon/own_files.hpp"
 #include "daemon/rest_bridge.hpp"
+#include "daemon/served_openapi.hpp"
 #include "http/server.hpp"
 #include "pipeline/pipeline.hpp"
 #include "registry/registry.hpp"
@@ -49,6 +50,7 @@ struct daemon_state {
   std::unique_ptr<asio::io_context> ioc;
   std::unique_ptr<http::server> server;
   std::vector<std::thread> threads;
+  std::string openapi;  // the served document, made once the pipelines are built
   double started = monotonic_now();
 
   pipeline::pipeline* find_pipeline(std::string_view name) {
@@ -136,12 +138,12 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
     r.prepare_payload();
     respond(std::move(r));
   });
-  // The document of this API, as built into the binary (see daemon/openapi_document.hpp).
+  // The document of this API with the running stages' routes (see daemon/served_openapi.hpp).
   routes.add("GET", "/api/openapi.yaml", false, "",
-             [](const http::request_context&, http::responder respond) {
+             [&d](const http::request_context&, http::responder respond) {
                http::response r{beast_http::status::ok, 11};
                r.set(beast_http::field::content_type, "application/yaml");
-               r.body() = std::string(openapi_document());
+               r.body() = d.openapi;
                r.prepare_payload();
                respond(std::move(r));
              });
@@ -252,6 +254,12 @@ int serve(const serve_options& options) {
     add_stage_routes(*p, routes, queue);
   }
   add_builtin_routes(d, routes);
+  try {
+    d.openapi = served_openapi_document(d.pipelines);
+  } catch (const std::exception& e) {  // the built-in document parses; this is a bug, not bad input
+    spdlog::error("cannot build the OpenAPI document: {}", e.what());
+    d.openapi = std::string(openapi_document());
+  }
 
   std::map<std::string, ws::hub*> hub_map;
   for (auto& h : d.hubs) hub_map[h->pipeline()] = h.get();

@@ -61,6 +61,13 @@ bool route_exists(const http::route_table& routes, const std::string& method, co
 
 }  // namespace
 
+std::optional<std::string> instance_pattern(std::string_view pipeline, std::string_view stage,
+                                            std::string_view pattern) {
+  constexpr std::string_view api = "/api/";
+  if (!pattern.starts_with(api) || pattern.size() == api.size()) return std::nullopt;
+  return fmt::format("/api/pipelines/{}/stages/{}/{}", pipeline, stage, pattern.substr(api.size()));
+}
+
 void add_route_listing(http::route_table& routes) {
   if (route_exists(routes, "GET", "/api/routes")) return;
   // The table's routes stay where they are when the table moves into the server.
@@ -68,11 +75,11 @@ void add_route_listing(http::route_table& routes) {
   routes.add("GET", "/api/routes", false, "", [all](const http::request_context&, http::responder respond) {
     nlohmann::json list = nlohmann::json::array();
     for (const auto& r : *all)
-      list.push_back(
-          {{"method", r.method},
-           {"pattern", r.pattern},
-           {"mutating", r.mutating},
-           {"consumes", r.consumes.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.consumes)}});
+      list.push_back({{"method", r.method},
+                      {"pattern", r.pattern},
+                      {"mutating", r.mutating},
+                      {"consumes", r.consumes.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.consumes)},
+                      {"stage", r.owner.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.owner)}});
     respond(http::json_response(beast_http::status::ok, {{"routes", std::move(list)}}));
   });
 }
@@ -94,37 +101,50 @@ void add_stage_routes(pipeline::pipeline& p, http::route_table& routes, std::sha
     const auto* ext =
         static_cast<const mar_rest_extension*>(slot->stage->get_extension(slot->stage, MARIONETTE_EXT_REST));
     if (!ext || !ext->handle) continue;
+    const std::string owner = fmt::format("{}/{}", p.name(), slot->config.id);
     for (uint32_t i = 0; i < ext->route_count; ++i) {
       const mar_rest_route& route = ext->routes[i];
       if (!route.method || !route.pattern) continue;
-      if (route_exists(routes, route.method, route.pattern)) {
-        spdlog::warn("[{}/{}] {} {} is already served by another stage; ignored", p.name(), slot->config.id,
-                     route.method, route.pattern);
+      const auto prefixed = instance_pattern(p.name(), slot->config.id, route.pattern);
+      if (!prefixed) {
+        spdlog::warn("[{}] {} {}: a stage's routes must be under /api/; ignored", owner, route.method,
+                     route.pattern);
         continue;
       }
+      // Each instance has its own prefix; the short pattern goes to the first stage that offers it.
+      std::vector<std::string> patterns{*prefixed};
+      if (!route_exists(routes, route.method, route.pattern))
+        patterns.insert(patterns.begin(), route.pattern);
+      else
+        spdlog::info("[{}] {} {} is served by an earlier stage; this one's is {}", owner, route.method,
+                     route.pattern, *prefixed);
       pipeline::pipeline* pl = &p;
-      routes.add(route.method, route.pattern, route.mutating != 0, route.consumes ? route.consumes : "",
-                 [pl, slot, ext, i, queue](const http::request_context& ctx, http::responder respond) {
-                   if (!queue->enter()) {
-                     auto r = http::error_response(beast_http::status::service_unavailable, "busy",
-                                                   fmt::format("{} requests are waiting for the pipeline; "
-                                                               "try again shortly",
-                                                               queue->limit()));
-                     r.set(beast_http::field::retry_after, "1");
-                     return respond(std::move(r));
-                   }
-                   auto gone = ctx.watch_hang_up ? ctx.watch_hang_up() : nullptr;
-                   const bool queued = pl->post([slot, ext, i, ctx, respond, queue, gone] {
-                     queue->leave();
-                     if (gone && gone->load()) return queue->abandoned();  // nobody would read the answer
-                     respond(handle_on_pipeline_thread(*slot, *ext, i, ctx));
-                   });
-                   if (!queued) {
-                     queue->leave();
-                     respond(http::error_response(beast_http::status::service_unavailable,
-                                                  "pipeline not running", pl->name()));
-                   }
-                 });
+      for (const std::string& pattern : patterns) {
+        routes.add(
+            route.method, pattern, route.mutating != 0, route.consumes ? route.consumes : "",
+            [pl, slot, ext, i, queue](const http::request_context& ctx, http::responder respond) {
+              if (!queue->enter()) {
+                auto r = http::error_response(beast_http::status::service_unavailable, "busy",
+                                              fmt::format("{} requests are waiting for the pipeline; "
+                                                          "try again shortly",
+                                                          queue->limit()));
+                r.set(beast_http::field::retry_after, "1");
+                return respond(std::move(r));
+              }
+              auto gone = ctx.watch_hang_up ? ctx.watch_hang_up() : nullptr;
+              const bool queued = pl->post([slot, ext, i, ctx, respond, queue, gone] {
+                queue->leave();
+                if (gone && gone->load()) return queue->abandoned();  // nobody would read the answer
+                respond(handle_on_pipeline_thread(*slot, *ext, i, ctx));
+              });
+              if (!queued) {
+                queue->leave();
+                respond(http::error_response(beast_http::status::service_unavailable, "pipeline not running",
+                                             pl->name()));
+              }
+            },
+            owner);
+      }
     }
   }
 }

@@ -5,6 +5,9 @@
 
 #include <atomic>
 #include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
 
 #include "http/types.hpp"
 #include "pipeline/pipeline.hpp"
@@ -32,8 +35,14 @@ class rest_queue {
   std::atomic<uint64_t> refused_{0}, abandoned_{0};
 };
 
-// Adds every route of every live stage of `p` to `routes` (a method and pattern already in the
-// table is left to its first owner, with a warning), and GET /api/routes once. Requests wait in
+// Where a stage instance's route is served besides its own pattern: "/api/templates" of stage
+// "recognizer" in pipeline "default" is /api/pipelines/default/stages/recognizer/templates.
+// nullopt for a pattern outside /api/.
+std::optional<std::string> instance_pattern(std::string_view pipeline, std::string_view stage,
+                                            std::string_view pattern);
+
+// Adds every route of every live stage of `p` to `routes`, at the instance's own prefix and at its
+// pattern (which goes to the first stage that offers it), and GET /api/routes once. Requests wait in
 // `queue` for the pipeline's thread: over its limit they are answered 503 at once, and one whose
 // client hung up while it waited is skipped.
 void add_stage_routes(pipeline::pipeline& p, http::route_table& routes, std::shared_ptr<rest_queue> queue);

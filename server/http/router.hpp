@@ -29,6 +29,7 @@ class router {
     bool mutating = false;  // needs the API token when one is configured
     std::string consumes;   // required Content-Type of a body ("" = any)
     Handler handler;
+    std::string owner;                  // "pipeline/stage" that serves it; "" = the daemon itself
     std::vector<std::string> segments;  // split pattern; "{x}" segments capture
   };
 
@@ -38,8 +39,10 @@ class router {
     std::vector<std::string> allowed;  // methods of the path when found is null (405)
   };
 
-  void add(std::string method, std::string pattern, bool mutating, std::string consumes, Handler handler) {
-    route r{std::move(method), std::move(pattern), mutating, std::move(consumes), std::move(handler), {}};
+  void add(std::string method, std::string pattern, bool mutating, std::string consumes, Handler handler,
+           std::string owner = {}) {
+    route r{std::move(method),  std::move(pattern), mutating, std::move(consumes),
+            std::move(handler), std::move(owner),   {}};
     r.segments = split(r.pattern);
     routes_->push_back(std::move(r));
   }

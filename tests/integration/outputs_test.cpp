@@ -414,55 +414,6 @@ struct all_routes_daemon {
   uint16_t port() const { return d->port(); }
 };
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-TEST(Outputs, EveryRegisteredRouteIsInTheOpenApiDocument) {
-  all_routes_daemon d;
-  const auto r = http_get(d.port(), "/api/routes");
-  ASSERT_EQ(r.status, 200u);
-  std::ifstream in(source_dir + "/api/openapi.yaml");
-  ASSERT_TRUE(in) << "api/openapi.yaml is missing";
-  std::stringstream text;
-  text << in.rdbuf();
-  ASSERT_EQ(text.str().rfind("openapi: 3.0", 0), 0u);
-  const auto documented = openapi_operations(text.str());
-
-  std::set<std::pair<std::string, std::string>> served;
-  const json routes = r.json()["routes"];  // kept: a loop over a temporary's member would dangle
-  ASSERT_GE(routes.size(), 24u);
-  for (const auto& route : routes) {
-    const std::string method = route["method"], pattern = route["pattern"];
-    served.insert({method, pattern});
-    const auto it = documented.find(pattern);
-    EXPECT_TRUE(it != documented.end() && it->second.count(method))
-        << method << " " << pattern << " is not documented";
-  }
-  // Every stage's routes are there (recognizer, synthesizer, recorder) and the daemon's own.
-  for (const auto& [method, pattern] :
-       std::vector<std::pair<std::string, std::string>>{{"GET", "/api/health"},
-                                                        {"GET", "/api/routes"},
-                                                        {"GET", "/metrics"},
-                                                        {"GET", "/api/templates"},
-                                                        {"PUT", "/api/mappings/{id}"},
-                                                        {"POST", "/api/recordings/poses"},
-                                                        {"POST", "/api/replays/poses/start"},
-                                                        {"GET", "/api/openapi.yaml"},
-                                                        {"GET", "/api/skeleton"}})
-    EXPECT_TRUE(served.count({method, pattern})) << method << " " << pattern << " is not served";
-  // And the document describes nothing the daemon does not serve (the stream is not a route).
-  EXPECT_TRUE(documented.count("/ws"));
-  for (const auto& [path, methods] : documented) {
-    if (path == "/ws") continue;
-    for (const auto& method : methods)
-      EXPECT_TRUE(served.count({method, path})) << method << " " << path << " is documented but not served";
-  }
-}
-
 // api/openapi.yaml as JSON, read by Debian's python3-yaml (installed by scripts/bootstrap).
 json yaml_to_json(const std::string& yaml_file) {
   const std::string command =
@@ -582,16 +533,99 @@ void collect_examples(const json& node, const std::string& at, bool is_schema,
   }
 }
 
+// The document the daemon serves, as JSON (through a file: python3-yaml reads it as users' tools do).
+json served_document(uint16_t port) {
+  const auto served = http_get(port, "/api/openapi.yaml");
+  if (served.status != 200) return json();
+  const fs::path file =
+      fs::temp_directory_path() / ("marionette-served-openapi-" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(file) << served.body;
+  json doc = yaml_to_json(file.string());
+  fs::remove(file);
+  return doc;
+}
+
+TEST(Outputs, EveryRegisteredRouteIsInTheOpenApiDocument) {
+  all_routes_daemon d;
+  const auto r = http_get(d.port(), "/api/routes");
+  ASSERT_EQ(r.status, 200u);
+  std::ifstream in(source_dir + "/api/openapi.yaml");
+  ASSERT_TRUE(in) << "api/openapi.yaml is missing";
+  std::stringstream text;
+  text << in.rdbuf();
+  ASSERT_EQ(text.str().rfind("openapi: 3.0", 0), 0u);
+  const auto in_file = openapi_operations(text.str());
+  const json served_doc = served_document(d.port());
+  ASSERT_TRUE(served_doc.is_object());
+  std::map<std::string, std::set<std::string>> documented;
+  for (const auto& [path, item] : served_doc["paths"].items())
+    for (const auto& [method, op] : item.items()) {
+      std::string m = method;
+      for (auto& c : m) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+      if (m != "PARAMETERS") documented[path].insert(m);
+    }
+
+  std::set<std::pair<std::string, std::string>> served;
+  const json routes = r.json()["routes"];  // kept: a loop over a temporary's member would dangle
+  ASSERT_GE(routes.size(), 24u);
+  for (const auto& route : routes) {
+    const std::string method = route["method"], pattern = route["pattern"];
+    served.insert({method, pattern});
+    const auto it = documented.find(pattern);
+    EXPECT_TRUE(it != documented.end() && it->second.count(method))
+        << method << " " << pattern << " is not in the served document";
+    // The shipped stages' own patterns are the contract: api/openapi.yaml has each of them.
+    if (pattern.rfind("/api/pipelines/", 0) != 0) {
+      const auto f = in_file.find(pattern);
+      EXPECT_TRUE(f != in_file.end() && f->second.count(method))
+          << method << " " << pattern << " is not in api/openapi.yaml";
+    }
+  }
+  // Every stage's routes are there (recognizer, synthesizer, recorder) and the daemon's own, and
+  // each stage instance's under its prefix.
+  for (const auto& [method, pattern] : std::vector<std::pair<std::string, std::string>>{
+           {"GET", "/api/health"},
+           {"GET", "/api/routes"},
+           {"GET", "/metrics"},
+           {"GET", "/api/templates"},
+           {"GET", "/api/pipelines/default/stages/recognizer/templates"},
+           {"PUT", "/api/mappings/{id}"},
+           {"PUT", "/api/pipelines/default/stages/synthesizer/mappings/{id}"},
+           {"POST", "/api/recordings/poses"},
+           {"POST", "/api/replays/poses/start"},
+           {"POST", "/api/pipelines/replay/stages/replay/replays/poses/start"},
+           {"GET", "/api/openapi.yaml"},
+           {"GET", "/api/skeleton"}})
+    EXPECT_TRUE(served.count({method, pattern})) << method << " " << pattern << " is not served";
+  // And the documents describe nothing the daemon does not serve (the stream is not a route).
+  EXPECT_TRUE(documented.count("/ws"));
+  for (const auto& [path, methods] : documented) {
+    if (path == "/ws") continue;
+    for (const auto& method : methods)
+      EXPECT_TRUE(served.count({method, path})) << method << " " << path << " is documented but not served";
+  }
+  for (const auto& [path, methods] : in_file)
+    EXPECT_TRUE(documented.count(path) && documented[path] == methods)
+        << path << " is not served as api/openapi.yaml has it";
+}
+
 TEST(Outputs, TheOpenApiDocumentIsServedAndEachExampleValidates) {
   all_routes_daemon d;
   const auto served = http_get(d.port(), "/api/openapi.yaml");
   ASSERT_EQ(served.status, 200u);
   EXPECT_EQ(served.headers.at("content-type"), "application/yaml");
-  EXPECT_TRUE(served.body == read_text(source_dir + "/api/openapi.yaml"))
-      << "the daemon serves another document than api/openapi.yaml";
 
   const json doc = yaml_to_json(source_dir + "/api/openapi.yaml");
   ASSERT_TRUE(doc.is_object()) << "python3 -c 'import yaml' failed: run scripts/bootstrap";
+  // The served document is api/openapi.yaml, value for value (a quoted "200" stays a string), with
+  // the stage instances' routes added.
+  const json served_doc = served_document(d.port());
+  ASSERT_TRUE(served_doc.is_object());
+  for (const auto& [key, value] : doc.items())
+    if (key != "paths" && key != "tags") EXPECT_EQ(served_doc[key], value) << key;
+  for (const auto& [path, item] : doc["paths"].items()) EXPECT_EQ(served_doc["paths"][path], item) << path;
+  for (const auto& tag : doc["tags"])
+    EXPECT_NE(std::find(served_doc["tags"].begin(), served_doc["tags"].end(), tag), served_doc["tags"].end());
   std::vector<documented_example> examples;
   collect_examples(doc, "", false, examples);
   ASSERT_GE(examples.size(), 15u);

@@ -94,6 +94,11 @@ class test_poser final : public marionette::sdk::stage {
       return marionette::sdk::http_response::json(
           {{"samples", samples_}, {"last_t", last_t_}, {"slow_handled", slow_handled_}});
     });
+    rest().document("/api/test/state", json::parse(R"({"get": {
+        "operationId": "getTestState", "summary": "What the poser has seen",
+        "responses": {"200": {"description": "counts", "content": {"application/json": {"schema": {
+            "type": "object", "properties": {"samples": {"type": "integer"}, "last_t": {"type": "number"},
+                                              "slow_handled": {"type": "integer"}}}}}}}}})"));
     // Holds the pipeline thread for {"ms": N} milliseconds: requests queue up behind it.
     rest().add("POST", "/api/test/slow", true, [this](const marionette::sdk::http_request& r) {
       const json body = r.json_object();

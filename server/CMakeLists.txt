@@ -35,7 +35,7 @@ target_link_libraries(marionette_server PUBLIC
   marionette::api Boost::headers spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 target_link_libraries(marionette_server PRIVATE yaml-cpp)
 
-add_executable(marionette cli/main.cpp cli/commands.cpp)
+add_executable(marionette cli/main.cpp cli/commands.cpp cli/inspect.cpp)
 target_link_libraries(marionette PRIVATE marionette::server CLI11::CLI11)
 # Stage modules resolve nothing from the host, but keep its symbols out of their way.
 set_target_properties(marionette PROPERTIES ENABLE_EXPORTS OFF)

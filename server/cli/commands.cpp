@@ -5,6 +5,7 @@
 namespace marionette::cli {
 
 void add_tool_commands(CLI::App& app, tool_list& tools) {
+  add_inspect_command(app, tools);
 #ifdef MARIONETTE_HAVE_FUSION
   add_fusion_tools(app, tools);
 #endif

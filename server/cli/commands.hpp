@@ -19,6 +19,9 @@ void add_tool_commands(CLI::App& app, tool_list& tools);
 // Runs whichever tool subcommand was parsed; returns its exit status.
 int run_tool_command(const tool_list& tools);
 
+// `marionette inspect`, cli/inspect.cpp.
+void add_inspect_command(CLI::App& app, tool_list& tools);
+
 // One per plugin, defined in cli/<plugin>_tools.cpp.
 void add_fusion_tools(CLI::App& app, tool_list& tools);
 void add_recognizer_tools(CLI::App& app, tool_list& tools);

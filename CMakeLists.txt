@@ -35,6 +35,11 @@ endif()
 # Everything the project builds lands in build/bin (programs) and build/plugins (modules).
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(MARIONETTE_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/plugins)
+# Installed (cmake/MarionetteInstall.cmake): the daemon in bin, the modules in
+# lib/marionette/plugins, the viewer in share/marionette/web; the daemon finds both from its own path.
+include(GNUInstallDirs)
+set(MARIONETTE_INSTALL_PLUGINDIR ${CMAKE_INSTALL_LIBDIR}/marionette/plugins)
+set(MARIONETTE_INSTALL_WEBDIR ${CMAKE_INSTALL_DATADIR}/marionette/web)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(MARIONETTE_SANITIZE)
@@ -64,3 +69,5 @@ endif()
 if(MARIONETTE_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+# After every module is known (the MARIONETTE_PLUGINS property).
+include(MarionetteInstall)

@@ -1,25 +1,7 @@
 # Helpers shared by every part of the build.
 
-set(MARIONETTE_PLUGIN_EXPORTS ${CMAKE_CURRENT_LIST_DIR}/plugin_exports.map)
-
-# marionette_add_plugin(<target> SOURCES <files>... [LIBS <targets>...])
-# A loadable stage module: output as build/plugins/<target>.so, exporting only the entry symbol.
-function(marionette_add_plugin target)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
-  add_library(${target} MODULE ${ARG_SOURCES})
-  target_link_libraries(${target} PRIVATE marionette::api ${ARG_LIBS})
-  set_target_properties(${target} PROPERTIES
-    PREFIX ""
-    LIBRARY_OUTPUT_DIRECTORY ${MARIONETTE_PLUGIN_OUTPUT_DIR}
-    CXX_VISIBILITY_PRESET hidden
-    VISIBILITY_INLINES_HIDDEN ON
-    LINK_DEPENDS ${MARIONETTE_PLUGIN_EXPORTS})
-  # Hidden visibility covers the module's own code, not the static libraries it links nor Boost's
-  # unique symbols, which bind process-wide despite RTLD_LOCAL: the version script keeps only the
-  # entry symbol.
-  target_link_options(${target} PRIVATE "LINKER:--version-script=${MARIONETTE_PLUGIN_EXPORTS}")
-  set_property(GLOBAL APPEND PROPERTY MARIONETTE_PLUGINS ${target})
-endfunction()
+# marionette_add_plugin(), shared with the installed SDK.
+include(${CMAKE_CURRENT_LIST_DIR}/MarionettePlugin.cmake)
 
 # marionette_add_test(<target> SOURCES <files>... [LIBS <targets>...] [LABELS <labels>...])
 # A GoogleTest executable whose tests are registered with CTest one by one.

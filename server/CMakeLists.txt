@@ -31,6 +31,16 @@ target_compile_definitions(marionette_server PUBLIC
   MARIONETTE_VERSION="${PROJECT_VERSION}"
   BOOST_ASIO_NO_DEPRECATED
   BOOST_BEAST_USE_STD_STRING_VIEW)
+# The installed daemon finds its modules and its viewer relative to its own executable.
+cmake_path(ABSOLUTE_PATH MARIONETTE_INSTALL_PLUGINDIR BASE_DIRECTORY ${CMAKE_INSTALL_PREFIX}
+  OUTPUT_VARIABLE plugin_dir)
+cmake_path(ABSOLUTE_PATH MARIONETTE_INSTALL_WEBDIR BASE_DIRECTORY ${CMAKE_INSTALL_PREFIX}
+  OUTPUT_VARIABLE web_dir)
+file(RELATIVE_PATH plugin_dir_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${plugin_dir})
+file(RELATIVE_PATH web_dir_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${web_dir})
+target_compile_definitions(marionette_server PUBLIC
+  MARIONETTE_PLUGIN_DIR_FROM_BIN="${plugin_dir_from_bin}"
+  MARIONETTE_WEB_DIR_FROM_BIN="${web_dir_from_bin}")
 target_link_libraries(marionette_server PUBLIC
   marionette::api Boost::headers spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 target_link_libraries(marionette_server PRIVATE yaml-cpp)

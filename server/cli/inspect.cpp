@@ -71,6 +71,27 @@ trial try_create(const registry::registry& reg, const registry::stage_type& type
   return t;
 }
 
+// One line per param, nested objects' params under their dotted names (calibration.gyro_offset).
+void print_params(std::ostream& out, const json& schema, const std::string& prefix) {
+  const json required = schema.value("required", json::array());
+  const json properties = schema.value("properties", json::object());  // kept: items() must not dangle
+  for (const auto& [name, p] : properties.items()) {
+    const std::string full = prefix + name;
+    if (p.value("type", json()) == "object" && p.contains("properties")) {
+      print_params(out, p, full + ".");
+      continue;
+    }
+    std::string line = fmt::format(
+        "    {:<20} {}", full,
+        p.contains("type") ? p["type"].dump() : (p.contains("enum") ? "enum " + p["enum"].dump() : "any"));
+    if (p.contains("default")) line += " = " + p["default"].dump();
+    if (std::find(required.begin(), required.end(), name) != required.end()) line += " (required)";
+    if (p.value("format", "") == "path") line += " (path, relative to the config file)";
+    if (p.contains("description")) line += "  " + p["description"].get<std::string>();
+    out << line << "\n";
+  }
+}
+
 void print_stage(std::ostream& out, const json& s) {
   out << fmt::format("\nstage {} {} ({})\n  {}\n", s["id"].get<std::string>(),
                      s["version"].get<std::string>(), s["kind"].get<std::string>(),
@@ -81,18 +102,8 @@ void print_stage(std::ostream& out, const json& s) {
                      s["accepts"].empty() ? "nothing" : fmt::format("{}", fmt::join(s["accepts"], ", ")),
                      s["emits"].empty() ? "nothing" : fmt::format("{}", fmt::join(s["emits"], ", ")));
   const json& props = s["params_schema"].value("properties", json::object());
-  const json required = s["params_schema"].value("required", json::array());
   out << (props.empty() ? "  params:  none\n" : "  params:\n");
-  for (const auto& [name, p] : props.items()) {
-    std::string line = fmt::format(
-        "    {:<20} {}", name,
-        p.contains("type") ? p["type"].dump() : (p.contains("enum") ? "enum " + p["enum"].dump() : "any"));
-    if (p.contains("default")) line += " = " + p["default"].dump();
-    if (std::find(required.begin(), required.end(), name) != required.end()) line += " (required)";
-    if (p.value("format", "") == "path") line += " (path, relative to the config file)";
-    if (p.contains("description")) line += "  " + p["description"].get<std::string>();
-    out << line << "\n";
-  }
+  print_params(out, s["params_schema"], "");
   if (s.contains("routes")) {
     if (s["routes"].empty())
       out << "  routes:  none\n";
@@ -166,13 +177,12 @@ int run_inspect(const inspect_options& o) {
     std::cout << out.dump(2) << "\n";
     return status;
   }
-  std::cout << fmt::format(
-      "module {} {} ({})\n  file:   {}\n  ABI:    {}.{} (this host: {}.{})\n  status: {}{}\n",
-      module["name"].get<std::string>(), module["version"].get<std::string>(), o.module,
-      module["origin"].get<std::string>(), module["abi"]["major"].get<int>(),
-      module["abi"]["minor"].get<int>(), MARIONETTE_ABI_MAJOR, MARIONETTE_ABI_MINOR,
-      module["status"].get<std::string>(),
-      module["reason"].is_string() ? ": " + module["reason"].get<std::string>() : "");
+  std::cout << fmt::format("module {} {}\n  file:   {}\n  ABI:    {}.{} (this host: {}.{})\n  status: {}{}\n",
+                           module["name"].get<std::string>(), module["version"].get<std::string>(),
+                           module["origin"].get<std::string>(), module["abi"]["major"].get<int>(),
+                           module["abi"]["minor"].get<int>(), MARIONETTE_ABI_MAJOR, MARIONETTE_ABI_MINOR,
+                           module["status"].get<std::string>(),
+                           module["reason"].is_string() ? ": " + module["reason"].get<std::string>() : "");
   for (const auto& s : stages) print_stage(std::cout, s);
   if (params) {
     if (verdict.value("valid", false))

@@ -89,6 +89,8 @@ const char* const stage_schema_text = R"json({
   throw config_error(fmt::format("{}: {}: {}", file.string(), path, message));
 }
 
+bool only_dots(const std::string& name) { return name.find_first_not_of('.') == std::string::npos; }
+
 // " (the stages before it: a, b)" for an error about an input that is not among them.
 std::string earlier_ids(const std::vector<stage_config>& before) {
   if (before.empty()) return " (it is the first stage)";
@@ -128,6 +130,8 @@ std::vector<stage_config> parse_stages(json& stages, const std::string& path,
         s.inputs->push_back(input);
       }
     }
+    // Ids name the stage's routes (/api/pipelines/{pipeline}/stages/{id}/...) and its data folder.
+    if (only_dots(s.id)) raise(file, at + ".id", fmt::format("\"{}\" is a path segment, not a name", s.id));
     if (!ids.insert(s.id).second) raise(file, at + ".id", fmt::format("duplicate stage id \"{}\"", s.id));
     out.push_back(std::move(s));
   }
@@ -197,6 +201,9 @@ daemon_config parse(const json& document, const std::filesystem::path& file) {
       pipeline_config p;
       p.name = list[i]["name"].get<std::string>();
       p.queue_limit = list[i]["queue_limit"].get<uint32_t>();
+      if (only_dots(p.name))
+        raise(file, fmt::format("pipelines[{}].name", i),
+              fmt::format("\"{}\" is a path segment, not a name", p.name));
       if (!names.insert(p.name).second)
         raise(file, fmt::format("pipelines[{}].name", i),
               fmt::format("duplicate pipeline name \"{}\"", p.name));

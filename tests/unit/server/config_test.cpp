@@ -71,6 +71,10 @@ TEST(Config, EachKindOfBadConfigHasItsExactMessage) {
             "\"^[a-z0-9_]+(\\\\.[a-z0-9_]+)+$\"");
   EXPECT_EQ(error_of(R"({"pipeline": [{"id": "s", "stage": "a.b", "parms": {}}]})"),
             "config/test.json: pipeline[0].parms: unknown field");
+  EXPECT_EQ(error_of(R"({"pipeline": [{"id": "..", "stage": "a.b"}]})"),
+            "config/test.json: pipeline[0].id: \"..\" is a path segment, not a name");
+  EXPECT_EQ(error_of(R"({"pipelines": [{"name": ".", "stages": []}]})"),
+            "config/test.json: pipelines[0].name: \".\" is a path segment, not a name");
   EXPECT_EQ(error_of(R"({"pipeline": [{"id": "s", "stage": "a.b"}, {"id": "s", "stage": "c.d"}]})"),
             "config/test.json: pipeline[1].id: duplicate stage id \"s\"");
   EXPECT_EQ(error_of(R"({"pipeline": [], "pipelines": [{"name": "a", "stages": []}]})"),

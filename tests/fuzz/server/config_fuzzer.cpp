@@ -28,37 +28,42 @@ json written_out(const daemon_config& c) {
   json pipelines = json::array();
   for (const auto& p : c.pipelines) {
     json stages = json::array();
-    for (const auto& st : p.stages)
-      stages.push_back(
-          {{"id", st.id}, {"stage", st.stage}, {"params", st.params}, {"required", st.required}});
+    for (const auto& st : p.stages) {
+      json stage = {{"id", st.id}, {"stage", st.stage}, {"params", st.params}, {"required", st.required}};
+      if (st.inputs) stage["inputs"] = *st.inputs;
+      stages.push_back(std::move(stage));
+    }
     pipelines.push_back({{"name", p.name}, {"queue_limit", p.queue_limit}, {"stages", stages}});
   }
   json dirs = json::array();
   for (const auto& d : c.plugin_dirs) dirs.push_back(d.string());
-  return {{"server",
-           {{"bind", s.bind},
-            {"port", s.port},
-            {"api_token", s.api_token ? json(*s.api_token) : json(nullptr)},
-            {"data_dir", s.data_dir.string()},
-            {"web_root", s.web_root.string()},
-            {"threads", s.threads},
-            {"max_connections", s.max_connections},
-            {"max_body_bytes", s.max_body_bytes},
-            {"max_header_bytes", s.max_header_bytes},
-            {"read_timeout", s.read_timeout},
-            {"keep_alive_timeout", s.keep_alive_timeout},
-            {"max_requests_per_connection", s.max_requests_per_connection},
-            {"max_queued_requests", s.max_queued_requests},
-            {"allowed_hosts", s.allowed_hosts},
-            {"allowed_origins", s.allowed_origins},
-            {"websocket",
-             {{"read_message_max", s.websocket.read_message_max},
-              {"stall_timeout", s.websocket.stall_timeout},
-              {"queue_limit", s.websocket.queue_limit},
-              {"idle_timeout", s.websocket.idle_timeout},
-              {"send_buffer", s.websocket.send_buffer}}}}},
-          {"plugin_dirs", dirs},
-          {"pipelines", pipelines}};
+  json out = {{"server",
+               {{"bind", s.bind},
+                {"port", s.port},
+                {"api_token", s.api_token ? json(*s.api_token) : json(nullptr)},
+                {"data_dir", s.data_dir.string()},
+                {"threads", s.threads},
+                {"max_connections", s.max_connections},
+                {"max_body_bytes", s.max_body_bytes},
+                {"max_header_bytes", s.max_header_bytes},
+                {"read_timeout", s.read_timeout},
+                {"keep_alive_timeout", s.keep_alive_timeout},
+                {"max_requests_per_connection", s.max_requests_per_connection},
+                {"max_queued_requests", s.max_queued_requests},
+                {"allowed_hosts", s.allowed_hosts},
+                {"allowed_origins", s.allowed_origins},
+                {"websocket",
+                 {{"read_message_max", s.websocket.read_message_max},
+                  {"stall_timeout", s.websocket.stall_timeout},
+                  {"queue_limit", s.websocket.queue_limit},
+                  {"idle_timeout", s.websocket.idle_timeout},
+                  {"send_buffer", s.websocket.send_buffer}}}}},
+              {"plugin_dirs", dirs},
+              {"plugin_overrides", c.plugin_overrides},
+              {"pipelines", pipelines}};
+  // No web_root: the viewer installed with the daemon.
+  if (!s.web_root.empty()) out["server"]["web_root"] = s.web_root.string();
+  return out;
 }
 
 }  // namespace

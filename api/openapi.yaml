@@ -5,9 +5,9 @@ info:
   description: |
     The network API of the Marionette daemon (`marionette serve`): the daemon's own resources,
     the resources its stages serve (recognizer templates and recordings, synthesizer clips and
-    mappings, recordings of sink.recorder, the pose replay of sensor.pose_replay) and the
-    WebSocket stream `/ws`. The daemon serves this document at `GET /api/openapi.yaml`. Bodies are JSON
-    unless said otherwise. Errors are `{"error": "...", "detail": ...}`. When `server.api_token`
+    mappings and the pose reset, recordings of sink.recorder, the pose replay of
+    sensor.pose_replay) and the WebSocket stream `/ws`. The daemon serves this document at `GET
+    /api/openapi.yaml`. Bodies are JSON unless said otherwise. Errors are `{"error": "...", "detail": ...}`. When `server.api_token`
     is set, every mutating request and `/ws` need it (`Authorization: Bearer <token>`; `/ws` also
     takes `?token=`). Every request passes a Host check (403 `host not allowed`), every mutating
     request and upgrade an Origin check (403 `origin not allowed`); JSON bodies need
@@ -493,6 +493,45 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/ExampleRecordingStopped"}
+        "400": {$ref: "#/components/responses/BadJson"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "409": {$ref: "#/components/responses/Error"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "422": {$ref: "#/components/responses/Error"}
+  /api/pose/reset:
+    post:
+      operationId: resetPose
+      tags: [synthesizer]
+      summary: Re-centre puppetry on the hand as it is now
+      description: >-
+        "heading" takes the hand's turn about the vertical as the new zero, so the avatar's arm
+        faces forward again and keeps its tilt; "full" takes the whole hand orientation as the
+        reference pose. The avatar moves to the new reference over the stage's reset_blend
+        (0.3 s by default), from the next sample on. The sensor's second button does a heading
+        reset too.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              properties:
+                mode: {type: string, enum: [heading, full], default: heading}
+            example: {"mode": "heading"}
+      responses:
+        "200":
+          description: the reset is under way
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [mode, blend_s]
+                properties:
+                  mode: {type: string, enum: [heading, full]}
+                  blend_s: {type: number, description: "seconds of sensor time to the new reference"}
+              example: {"mode": "heading", "blend_s": 0.3}
         "400": {$ref: "#/components/responses/BadJson"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}

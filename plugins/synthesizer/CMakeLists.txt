@@ -11,6 +11,7 @@ add_library(marionette_synthesizer_core STATIC
   motion_metrics.cpp
   plugin_entry.cpp
   pose_player.cpp
+  puppet_reference.cpp
   retarget.cpp
   style_synthesis.cpp
   synth_eval.cpp

@@ -63,11 +63,13 @@ ica_stage::ica_stage(sdk::host_ref host, const nlohmann::json& params)
       tick_interval_(params.value("tick_interval", 1.0 / 60.0)),
       idle_after_(params.value("idle_after", 0.1)),
       history_s_(params.value("history", 10.0)),
-      idle_clip_(params.value("idle_clip", std::string())) {
+      idle_clip_(params.value("idle_clip", std::string())),
+      puppet_reference_(params.value("reset_blend", 0.3)) {
   player_.set_settings({params.value("return_time", 0.5), params.value("blend_in_time", 0.15)});
   host.declare("synthesized");
   host.declare("unmapped_gestures");
   host.declare("plain_playback", {"no_gesture_components"});
+  host.declare("resets", {"heading", "full"});
   if (const std::string clips = params.value("clips_dir", std::string()); !clips.empty())
     for (const std::string& p : database_.load_folder(clips, "folder"))
       this->host().warn("clip skipped: " + p);
@@ -109,11 +111,13 @@ void ica_stage::on_motion(const mar_motion_sample& s) {
   const quat q(s.q[0], s.q[1], s.q[2], s.q[3]);
   history_.push_back({s.t, q.normalized(), vec3(s.euler[0], s.euler[1], s.euler[2])});
   while (!history_.empty() && history_.front().t < s.t - history_s_) history_.pop_front();
+  // The sensor's second button is a heading reset, as the viewer's button and POST /api/pose/reset.
+  if (s.imu.pressed & 2u) reset_pose(reset_mode::heading, "button");
   // Live puppetry: each puppetry mapping turns the first bone of its joints by the hand's
-  // rotation since the stage's first motion sample, in the avatar frame, scaled by alpha.
+  // rotation since the reference (the first motion sample, or the last reset), in the avatar
+  // frame, scaled by alpha.
   std::vector<std::pair<int, quat>> puppet;
-  if (!puppet_reference_) puppet_reference_ = q.normalized();
-  const quat relative = earth_to_avatar(q.normalized() * puppet_reference_->conjugate());
+  const quat relative = earth_to_avatar(puppet_reference_.relative(q, s.t));
   for (const auto& [id, mp] : mappings_.all())
     if (mp.mode == "puppetry" && !mp.bones.empty())
       puppet.emplace_back(mp.bones.front(), quat::Identity().slerp(mp.alpha, relative));
@@ -226,8 +230,29 @@ void ica_stage::tick(double now) {
   emit_pose(last_t_ + dt);
 }
 
+bool ica_stage::reset_pose(reset_mode mode, const char* why) {
+  if (!puppet_reference_.reset(mode)) return false;
+  const char* name = mode == reset_mode::full ? "full" : "heading";
+  host().count("resets", name);
+  host().info(fmt::format("{} reset ({})", name, why));
+  return true;
+}
+
 void ica_stage::add_routes() {
   sdk::rest_service& r = rest();
+  // Re-centres puppetry on the hand as it is now: {"mode": "heading"} (its turn about the
+  // vertical) or {"mode": "full"} (its whole orientation), blended in over reset_blend.
+  r.add("POST", "/api/pose/reset", true, [this](const http_request& q) {
+    const nlohmann::json body = q.json_object();
+    for (const auto& [key, value] : body.items())
+      if (key != "mode") throw http_error(422, "unknown field", key);
+    const nlohmann::json mode_name = body.value("mode", nlohmann::json("heading"));
+    const auto mode = mode_name.is_string() ? parse_reset_mode(mode_name.get<std::string>()) : std::nullopt;
+    if (!mode) throw http_error(422, "invalid mode", "mode must be \"heading\" or \"full\"");
+    if (!reset_pose(*mode, "REST"))
+      throw http_error(409, "no hand orientation yet", "no motion sample has arrived since the start");
+    return http_response::json({{"mode", mode_name}, {"blend_s", puppet_reference_.blend()}});
+  });
   r.add("GET", "/api/clips", false, [this](const http_request&) {
     nlohmann::json list = nlohmann::json::array();
     for (const auto& [name, e] : database_.clips()) list.push_back(motion_database::describe(e));

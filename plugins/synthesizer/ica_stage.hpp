@@ -10,6 +10,7 @@
 #include "mappings.hpp"
 #include "motion_database.hpp"
 #include "pose_player.hpp"
+#include "puppet_reference.hpp"
 
 #include <marionette/sdk.hpp>
 
@@ -32,7 +33,8 @@ class ica_stage final : public sdk::stage {
     "idle_after": {"type": "number", "default": 0.1, "minimum": 0, "maximum": 10, "description": "seconds without motion before the idle tick emits frames"},
     "return_time": {"type": "number", "default": 0.5, "minimum": 0.01, "maximum": 10},
     "blend_in_time": {"type": "number", "default": 0.15, "minimum": 0, "maximum": 5},
-    "history": {"type": "number", "default": 10, "minimum": 1, "maximum": 120, "description": "seconds of hand motion kept for the gesture's components"}
+    "history": {"type": "number", "default": 10, "minimum": 1, "maximum": 120, "description": "seconds of hand motion kept for the gesture's components"},
+    "reset_blend": {"type": "number", "default": 0.3, "minimum": 0, "maximum": 5, "description": "seconds over which a pose reset moves puppetry to its new reference"}
   }
 })";
   static constexpr sdk::stage_info info{
@@ -58,6 +60,7 @@ class ica_stage final : public sdk::stage {
   void on_motion(const mar_motion_sample& s);
   void on_gesture(const mar_gesture_event& e);
   void emit_pose(double t);
+  bool reset_pose(reset_mode mode, const char* why);  // false before the first motion sample
   void add_routes();
   Eigen::MatrixXd gesture_curves(double start_t, double end_t) const;
 
@@ -75,7 +78,7 @@ class ica_stage final : public sdk::stage {
     vec3 euler;
   };
   std::deque<hand_sample> history_;
-  std::optional<quat> puppet_reference_;  // hand orientation that puppetry measures from
+  puppet_reference puppet_reference_;  // hand orientation that puppetry measures from
   double last_t_ = 0.0;
   double last_motion_host_ = -1.0;
   double last_tick_host_ = -1.0;

@@ -198,6 +198,25 @@ test('a clip uploaded through the page shows up over REST and can be deleted', a
   await page.click('#tabs button[data-tab="live"]');
 });
 
+test('the reset buttons re-centre the avatar through the daemon', async () => {
+  const resets = async () => {
+    const synth = (await rest('/api/pipeline')).stages.find((st) => st.stage === 'synthesizer.ica');
+    return synth.details.resets || {};
+  };
+  const before = await resets();
+  await page.click('#tabs button[data-tab="connect"]');
+  for (const mode of ['heading', 'full']) {
+    await page.click(`#reset-${mode}`);
+    await page.waitForFunction((m) => document.getElementById('reset-state').textContent.startsWith(`${m} reset`),
+      mode, { timeout: 10000 });
+  }
+  assert.match(await page.textContent('#reset-state'), /^full reset: the avatar moves there over 0\.3 s$/);
+  const after = await resets();
+  assert.equal(after.heading, (before.heading || 0) + 1);
+  assert.equal(after.full, (before.full || 0) + 1);
+  await page.click('#tabs button[data-tab="live"]');
+});
+
 test('rendering holds its frame rate with the plots on', async () => {
   assert.equal(await page.isChecked('#plots-on'), true);
   const r = await page.evaluate(() => new Promise((resolve) => {

@@ -249,6 +249,11 @@ await call('PUT /api/mappings/{id}', { params: { id: 'nope' }, body: mapping, ex
 await call('DELETE /api/mappings/{id}', { params: { id: mapping.id }, expect: 204 });
 await call('DELETE /api/mappings/{id}', { params: { id: mapping.id }, expect: 404 });
 
+// 4b. The pose reset: the demo's hand is moving, so there is an orientation to take.
+await call('POST /api/pose/reset', { body: bodyExample('POST /api/pose/reset'), expect: 200 });
+await call('POST /api/pose/reset', { body: { mode: 'full' }, expect: 200 });
+await call('POST /api/pose/reset', { body: { mode: 'sideways' }, expect: 422 });
+
 // 5. Clips: a bundled clip's own BVH export uploaded under the document's example name.
 const bvh = await call('GET /api/clips/{name}', { params: { name: 'walk' }, query: { format: 'bvh' }, expect: 200 });
 const text = { 'Content-Type': 'text/plain' };
@@ -299,7 +304,10 @@ for (const o of operations.filter((o) => o.method === 'GET')) {
 
 // 9. The writes undid themselves, and every documented response had its request.
 if ((await names()) !== before) fail('templates, mappings and clips', `changed: ${before} became ${await names()}`);
-const unreachable = { 'POST /api/templates 500': 'a write that fails (a full disk)' }; // and why
+const unreachable = { // and why
+  'POST /api/templates 500': 'a write that fails (a full disk)',
+  'POST /api/pose/reset 409': 'a reset before the first motion sample (the demo streams from the start)',
+};
 const documented = operations.flatMap((o) => Object.keys(o.op.responses).map((s) => `${o.key} ${s}`));
 for (const k of documented.filter((k) => !aimed.has(k) && !unreachable[k])) fail(k, 'no request checks this documented response');
 const exercised = documented.filter((k) => aimed.has(k)).length;

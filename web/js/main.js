@@ -224,6 +224,13 @@ $('api-token-save').addEventListener('click', () => {
   connection.reconnect_now();  // the stream takes the token too
 });
 
+// Re-centring puppetry (POST /api/pose/reset): the daemon blends the avatar to the new reference.
+for (const mode of ['heading', 'full'])
+  $(`reset-${mode}`).addEventListener('click', () => guarded(`${mode} reset`, async () => {
+    const r = await api('POST', '/api/pose/reset', { mode });
+    $('reset-state').textContent = `${r.mode} reset: the avatar moves there over ${r.blend_s} s`;
+  }));
+
 async function refresh_pipeline() {
   await guarded('pipeline', async () => {
     const p = await api('GET', '/api/pipeline');

@@ -509,5 +509,51 @@ TEST_F(SynthesizerStage, PuppetryDrivesAGroupFromTheHandOrientation) {
             1e-12);
 }
 
+// POST /api/pose/reset re-centres puppetry: the arm returns to rest over reset_blend, from the
+// next sample on; the sensor's second button does a heading reset.
+TEST_F(SynthesizerStage, APoseResetReCentresPuppetry) {
+  EXPECT_EQ(call("POST", "/api/pose/reset", R"({"mode": "full"})").status, 409);  // no hand yet
+  ASSERT_EQ(call("POST", "/api/mappings",
+                 R"({"id": "arm", "mode": "puppetry", "joints": ["rightArm"], "alpha": 1.0})")
+                .status,
+            201);
+  motion(0.0, quat::Identity());
+  const quat turned(Eigen::AngleAxisd(0.8, vec3::UnitZ()));
+  motion(0.02, turned);
+  const auto arm = [&](size_t i) {
+    const auto& a = host_->poses[0][right_upper_arm];
+    const auto& b = host_->poses[i][right_upper_arm];
+    return rotation_distance(quat(a[0], a[1], a[2], a[3]), quat(b[0], b[1], b[2], b[3]));
+  };
+  EXPECT_NEAR(arm(1), 0.8, 1e-9);
+  EXPECT_EQ(call("POST", "/api/pose/reset", R"({"mode": "sideways"})").status, 422);
+  EXPECT_EQ(call("POST", "/api/pose/reset", R"({"mode": "full", "extra": 1})").status, 422);
+  EXPECT_EQ(call("POST", "/api/pose/reset", R"({"mode": 3})").status, 422);
+  const auto reply = call("POST", "/api/pose/reset", R"({"mode": "full"})");
+  EXPECT_EQ(reply.status, 200) << reply.body;
+  motion(0.04, turned);
+  EXPECT_LT(arm(2), 0.8);  // the next sample already moves back
+  EXPECT_GT(arm(2), 0.6);  // without a jump
+  for (int i = 3; i <= 20; ++i) motion(0.02 * i, turned);
+  EXPECT_NEAR(arm(host_->poses.size() - 1), 0.0, 1e-9);  // at rest after reset_blend (0.3 s)
+
+  // The second button: a heading reset after another turn.
+  const quat again = quat(Eigen::AngleAxisd(0.5, vec3::UnitZ())) * turned;
+  motion(0.5, again);
+  EXPECT_NEAR(arm(host_->poses.size() - 1), 0.5, 1e-9);
+  mar_motion_sample s{};
+  s.t = 0.52;
+  s.q[0] = again.w(), s.q[1] = again.x(), s.q[2] = again.y(), s.q[3] = again.z();
+  s.imu.pressed = 2u;
+  s.imu.buttons = 2u;
+  mar_message m{};
+  m.type = MAR_MSG_MOTION;
+  m.as.motion = &s;
+  mar_error e{};
+  ASSERT_EQ(stage_->process(stage_, &m, &e), MAR_OK);
+  for (int i = 1; i <= 20; ++i) motion(0.52 + 0.02 * i, again);
+  EXPECT_NEAR(arm(host_->poses.size() - 1), 0.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace marionette::synthesizer

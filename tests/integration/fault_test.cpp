@@ -113,7 +113,8 @@ void stream_writes(uint16_t port, write_log& log, uint64_t& next_id, const json&
       } else if (op == 3) {
         key = mappings[rng() % mappings.size()];
         method = "DELETE", target = "/api/mappings/" + key.substr(8);
-      } else if (op == 4 || templates.empty()) {
+      } else if ((op == 4 && templates.size() < 32) || templates.empty()) {
+        // Bounded, so that a fast machine's thousands of writes stay under limits.classes (64).
         key = "template/t" + std::to_string(n);
         after = {true, 0};
         method = "POST", target = "/api/templates";

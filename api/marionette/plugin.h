@@ -33,7 +33,7 @@ extern "C" {
 #endif
 
 #define MARIONETTE_ABI_MAJOR 1
-#define MARIONETTE_ABI_MINOR 1
+#define MARIONETTE_ABI_MINOR 2
 
 /* The one symbol a module exports. */
 #define MARIONETTE_ENTRY_SYMBOL "marionette_plugin_entry"
@@ -107,6 +107,9 @@ typedef enum mar_message_type {
 #define MAR_IMU_HAS_MAG 1u         /* mag[] holds a measurement */
 #define MAR_IMU_HAS_TEMPERATURE 2u /* temperature holds a measurement */
 #define MAR_IMU_HOST_TIME 4u       /* the sensor sent no time: t is the host's receive time */
+/* ABI 1.2: the stream starts again here (a replay's next pass, a sensor that reconnected): no
+ * sample before this one belongs with it, so filters restart and a gesture in progress ends. */
+#define MAR_IMU_DISCONTINUITY 8u
 
 typedef struct mar_imu_sample {
   double t;           /* sensor time, s (monotonic per source) */
@@ -126,6 +129,7 @@ typedef struct mar_imu_sample {
 #define MAR_MOTION_REST 1u          /* the sensor is at rest */
 #define MAR_MOTION_MAG_USED 2u      /* the magnetometer corrected this estimate */
 #define MAR_MOTION_MAG_DISTURBED 4u /* a magnetic disturbance is being rejected */
+#define MAR_MOTION_DISCONTINUITY 8u /* ABI 1.2: fused from a MAR_IMU_DISCONTINUITY sample, afresh */
 
 typedef struct mar_motion_sample {
   double t;                    /* sensor time of the sample, s */

@@ -43,8 +43,9 @@ class smooth final : public sdk::stage {
   mar_status process(const mar_message& m) override {
     if (m.type != MAR_MSG_MOTION) return MAR_OK;
     mar_motion_sample s = *m.as.motion;
-    // The first sample, or a source that starts over (its time goes back), starts the filter.
-    const bool restart = !primed_ || s.t < last_t_;
+    // The first sample, a source that starts over (its time goes back) or a new stream (the
+    // discontinuity flag, ABI 1.2) starts the filter.
+    const bool restart = !primed_ || s.t < last_t_ || (s.flags & MAR_MOTION_DISCONTINUITY);
     primed_ = true;
     last_t_ = s.t;
     const auto filter = [&](double(&state)[3], double(&value)[3]) {

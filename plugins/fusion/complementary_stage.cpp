@@ -50,6 +50,7 @@ complementary_stage::complementary_stage(sdk::host_ref host, const nlohmann::jso
   state_ext_.describe = &describe_thunk;
   host.declare("dropped", {"non_finite", "out_of_range", "time_not_increasing"});
   host.declare("time_restarts");
+  host.declare("discontinuities");
   if (engine_.robust() != nullptr && engine_.settings().persist_bias && !host.data_dir().empty()) {
     bias_file_ = std::filesystem::path(host.data_dir()) / "gyro_bias.json";
     load_bias();
@@ -111,10 +112,21 @@ mar_status complementary_stage::process(const mar_message& message) {
     engine_.restart_clock();
     host().count("time_restarts");
   }
+  const bool discontinuity = (in.flags & MAR_IMU_DISCONTINUITY) != 0;
+  if (discontinuity) {
+    // A new stream: the orientation starts again from this sample; the gyro bias belongs to the
+    // sensor and is kept.
+    const vec3 bias = engine_.gyro_bias();
+    const double sigma = engine_.gyro_bias_sigma();
+    engine_.reset();
+    engine_.restore_gyro_bias(bias, sigma);
+    host().count("discontinuities");
+  }
   last_t_ = in.t;
   have_t_ = true;
   mar_motion_sample out{};
   engine_.process(in, out);
+  if (discontinuity) out.flags |= MAR_MOTION_DISCONTINUITY;
   const bool rest = (out.flags & MAR_MOTION_REST) != 0;
   // A rest has just ended: its bias estimate is the best one we have; keep it across restarts.
   if (was_at_rest_ && !rest) save_bias();

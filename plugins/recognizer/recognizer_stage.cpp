@@ -528,8 +528,12 @@ mar_status recognizer_stage::process(const mar_message& m) {
       recording_.reset();
     }
   }
+  // A new stream (a replay's next pass): the gesture in progress ended with the last sample.
+  std::vector<gesture_report> reports;
+  if (m.as.motion->flags & MAR_MOTION_DISCONTINUITY) reports = live_->flush();
+  for (gesture_report& r : live_->push(f)) reports.push_back(std::move(r));
   bool recorded = false;  // the gesture just ended became a recording's example
-  for (const gesture_report& r : live_->push(f)) {
+  for (const gesture_report& r : reports) {
     if (r.kind == MAR_GESTURE_END && recording_ && !recording_->manual && r.sample) {
       gesture_example e;
       e.sample = *r.sample;

@@ -153,9 +153,14 @@ void replay_source::run() {
   const double step = samples_.size() >= 2 ? span / static_cast<double>(samples_.size() - 1) : 0.01;
   const clock::time_point begin = clock::now();
   const double first_t = samples_.empty() ? 0.0 : samples_.front().t;
+  bool first_pass = true;
   do {
+    bool pass_start = true;
     for (mar_imu_sample sample : samples_) {
       sample.t += offset;
+      // The next pass jumps from the file's end to its start: not a motion of the hand.
+      if (pass_start && !first_pass) sample.flags |= MAR_IMU_DISCONTINUITY;
+      pass_start = false;
       if (!rate_.max && !(sample.flags & MAR_IMU_HOST_TIME)) {
         const auto due = begin + std::chrono::duration_cast<clock::duration>(
                                      std::chrono::duration<double>((sample.t - first_t) / rate_.factor));
@@ -169,6 +174,7 @@ void replay_source::run() {
       if (!emit_retrying(sample)) return;
     }
     offset += span + step;
+    first_pass = false;
   } while (loop_ && !samples_.empty());
   set_connected(false);
   host().info("replay of " + file_.string() + " finished");

@@ -123,6 +123,7 @@ void ica_stage::on_motion(const mar_motion_sample& s) {
       puppet.emplace_back(mp.bones.front(), quat::Identity().slerp(mp.alpha, relative));
   player_.set_puppet(puppet);
   last_motion_host_ = host().now();
+  last_motion_t_ = s.t;
   emit_pose(s.t);
 }
 
@@ -227,7 +228,9 @@ void ica_stage::tick(double now) {
   }
   const double dt = last_tick_host_ < 0.0 ? 0.0 : std::clamp(now - last_tick_host_, 0.0, 0.5);
   last_tick_host_ = now;
-  emit_pose(last_t_ + dt);
+  // After a real sample, an idle pose is stamped with that sample's time plus the host time since
+  // it came: a client's timeline keeps real time, not the pace of the ticks.
+  emit_pose(last_motion_host_ >= 0.0 ? last_motion_t_ + (now - last_motion_host_) : last_t_ + dt);
 }
 
 bool ica_stage::reset_pose(reset_mode mode, const char* why) {

@@ -80,7 +80,8 @@ class ica_stage final : public sdk::stage {
   std::deque<hand_sample> history_;
   puppet_reference puppet_reference_;  // hand orientation that puppetry measures from
   double last_t_ = 0.0;
-  double last_motion_host_ = -1.0;
+  double last_motion_host_ = -1.0;  // host time of the last motion sample (-1: none yet)
+  double last_motion_t_ = 0.0;      // and its sensor time
   double last_tick_host_ = -1.0;
   uint64_t seq_ = 0;
   std::array<std::array<double, 4>, bone_count> rotations_{};

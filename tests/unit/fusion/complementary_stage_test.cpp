@@ -215,6 +215,37 @@ TEST(FusionStage, AnEarlierTimeStartsANewTimelineInsteadOfStoppingTheStage) {
   stage->destroy(stage);
 }
 
+// A replay's next pass jumps from the file's end to its start: fused from the flagged sample on
+// as a new stream, the orientation starts afresh instead of converging there over seconds.
+TEST(FusionStage, ADiscontinuityStartsTheOrientationAfresh) {
+  test_host host, fresh_host;
+  mar_error error{};
+  mar_stage* stage = create(host, "{}", &error);
+  mar_stage* fresh = create(fresh_host, "{}", &error);
+  synthetic_imu imu(23);
+  const mf::quat tilted = mf::from_rotation_vector({1.0, 0.0, 0.0}, 1.0);  // 57 deg about x
+  for (int i = 0; i < 300; ++i) ASSERT_EQ(send(stage, imu_sample(i * 0.01, imu.at(tilted))), MAR_OK);
+  mar_imu_sample next = imu_sample(3.0, imu.at({}));
+  next.flags |= MAR_IMU_DISCONTINUITY;
+  ASSERT_EQ(send(stage, next), MAR_OK);
+  ASSERT_EQ(send(fresh, next), MAR_OK);
+  const mar_motion_sample& out = host.motions.back();
+  EXPECT_TRUE(out.flags & MAR_MOTION_DISCONTINUITY);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(out.q[k], fresh_host.motions.back().q[k], 1e-9) << k;
+  EXPECT_EQ(host.counted, (std::vector<std::string>{"discontinuities/"}));
+  // Without the flag the same sample is a 57 degree turn the filter has to catch up with.
+  test_host plain_host;
+  mar_stage* plain = create(plain_host, "{}", &error);
+  for (int i = 0; i < 300; ++i) ASSERT_EQ(send(plain, imu_sample(i * 0.01, imu.at(tilted))), MAR_OK);
+  ASSERT_EQ(send(plain, imu_sample(3.0, imu.at({}))), MAR_OK);
+  double apart = 0.0;
+  for (int k = 0; k < 4; ++k)
+    apart += std::abs(plain_host.motions.back().q[k] - fresh_host.motions.back().q[k]);
+  EXPECT_GT(apart, 0.1);
+  EXPECT_FALSE(plain_host.motions.back().flags & MAR_MOTION_DISCONTINUITY);
+  for (mar_stage* s : {stage, fresh, plain}) s->destroy(s);
+}
+
 TEST(FusionStage, GyroBiasIsSavedAndRestored) {
   const auto dir = fresh_dir("fusion-bias");
   const mf::vec3 bias{0.012, -0.008, 0.005};

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -91,9 +93,11 @@ struct live_stage {
     rest->handle(stage, route, &r, &responder);
     return out;
   }
-  void play(const std::vector<motion_frame>& frames) {
+  // `first_flags` (MAR_MOTION_*) go with the first frame.
+  void play(const std::vector<motion_frame>& frames, uint32_t first_flags = 0) {
     for (const auto& f : frames) {
       mar_motion_sample s{};
+      s.flags = &f == &frames.front() ? first_flags : 0;
       s.t = f.t;
       s.imu.t = f.t;
       for (int k = 0; k < 3; ++k) {
@@ -326,6 +330,39 @@ TEST(RecognizerStage, RecordingTheNextGestureAddsAnExampleAndNewClassesTakeEffec
   EXPECT_EQ(other.request("POST", "/api/templates", exported.body.dump()).status, 409);
   std::filesystem::remove_all(dir);
   std::filesystem::remove_all(other_host.dir);
+}
+
+// A gesture in progress when the stream starts again (a replay's next pass) ends with the last
+// sample before the jump, instead of taking in what comes after it.
+TEST(RecognizerStage, ADiscontinuityEndsTheGestureInProgress) {
+  const auto kinds_after = [](uint32_t flags) {
+    const std::string dir = fresh_dir("discontinuity");
+    test_host host(dir);
+    live_stage s(host);
+    EXPECT_EQ(s.request("POST", "/api/templates", class_body("circle", 0).dump()).status, 201);
+    const auto gesture = synthetic_gesture(0, 1.2);
+    const long cut = long(gesture.size() * 6 / 10);
+    s.play(std::vector<motion_frame>(gesture.begin(), gesture.begin() + cut));
+    std::vector<mar_gesture_kind> before;
+    for (const auto& e : host.events) before.push_back(e.kind);
+    EXPECT_NE(std::find(before.begin(), before.end(), MAR_GESTURE_START), before.end());
+    EXPECT_EQ(std::find(before.begin(), before.end(), MAR_GESTURE_END), before.end());
+    host.events.clear();
+    motion_frame rest = gesture.back();  // still, at the next sample's time
+    rest.t = gesture[size_t(cut)].t;
+    s.play({rest}, flags);
+    std::vector<mar_gesture_kind> kinds;
+    for (const auto& e : host.events) kinds.push_back(e.kind);
+    std::filesystem::remove_all(dir);
+    return kinds;
+  };
+  const auto ended = kinds_after(MAR_MOTION_DISCONTINUITY);
+  ASSERT_GE(ended.size(), 2u);
+  EXPECT_EQ(ended[0], MAR_GESTURE_END);
+  EXPECT_TRUE(ended[1] == MAR_GESTURE_RECOGNIZED || ended[1] == MAR_GESTURE_REJECTED);
+  // Without the flag one sample later is part of the same gesture: nothing ends yet.
+  const auto going_on = kinds_after(0);
+  EXPECT_EQ(std::find(going_on.begin(), going_on.end(), MAR_GESTURE_END), going_on.end());
 }
 
 TEST(RecognizerStage, BadParamsNameTheField) {

@@ -86,6 +86,10 @@ TEST(SensorReplay, SpeedFactorAndLoopKeepTimeIncreasing) {
   EXPECT_NEAR(samples[10].t, 0.10, 1e-9);  // the second pass follows the first by one step
   EXPECT_NEAR(samples[20].t, 0.20, 1e-9);
   EXPECT_FALSE(stage.object<replay_source>().finished());
+  // Each pass after the first starts with a discontinuity: the jump back to the file's start is
+  // not a motion of the hand.
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    EXPECT_EQ((samples[i].flags & MAR_IMU_DISCONTINUITY) != 0, i > 0 && i % 10 == 0) << i;
 }
 
 TEST(SensorReplay, FullQueueIsRetriedSoNothingIsLost) {

@@ -489,7 +489,8 @@ TEST_F(SynthesizerStage, IdleTickEmitsWhenNoMotionComes) {
   EXPECT_EQ(host_->poses.size(), 3u);
   stage_->tick(stage_, 10.5);
   EXPECT_EQ(host_->poses.size(), 4u);
-  EXPECT_GT(host_->times.back(), 1.0);
+  // The last sample's time plus the host time since it came (at host time 10.0).
+  EXPECT_NEAR(host_->times.back(), 1.5, 1e-9);
 }
 
 TEST_F(SynthesizerStage, PuppetryDrivesAGroupFromTheHandOrientation) {

@@ -125,6 +125,22 @@ TEST(PluginSdk, EachStageInstanceHasItsOwnRoutesInTheServedDocument) {
   const auto echo = http_request(d.port(), "POST", "/api/pipelines/b/stages/poser/test/echo/x", R"({"k": 1})",
                                  {{"Content-Type", "application/json"}});
   EXPECT_EQ(echo.status, 201u);
+  // An instance's prefixed routes keep every rule of the plain ones against hostile callers.
+  const std::string echo_target = "/api/pipelines/b/stages/poser/test/echo/x";
+  EXPECT_EQ(http_request(d.port(), "POST", echo_target, R"({"k": 1})",
+                         {{"Content-Type", "application/json"}, {"Origin", "http://evil.example"}})
+                .status,
+            403u);
+  EXPECT_EQ(http_request(d.port(), "POST", echo_target, R"({"k": 1})",
+                         {{"Content-Type", "application/json"}, {"Host", "evil.example"}})
+                .status,
+            403u);
+  EXPECT_EQ(http_request(d.port(), "POST", echo_target, "k=1", {{"Content-Type", "text/plain"}}).status,
+            415u);
+  EXPECT_EQ(http_request(d.port(), "POST", echo_target, std::string(200, '[') + std::string(200, ']'),
+                         {{"Content-Type", "application/json"}})
+                .status,
+            400u);
 
   std::map<std::string, std::string> owner;
   const json routes = http_get(d.port(), "/api/routes").json();  // kept: the loop must not dangle

@@ -5,3 +5,11 @@ marionette_add_test(marionette_server_tests
           path_params_test.cpp own_files_test.cpp
   LIBS marionette::server marionette::test_stages_core)
 add_dependencies(marionette_server_tests marionette_test_plugins)
+
+# The sensor set-up checks, fed by the synthetic sensor. A program of its own: it counts the heap
+# allocations of the whole process.
+if(TARGET marionette::sensor_check AND TARGET marionette::sensor_core)
+  marionette_add_test(marionette_sensor_monitor_tests
+    SOURCES sensor_monitor_test.cpp
+    LIBS marionette::sensor_check marionette::sensor_core)
+endif()

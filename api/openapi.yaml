@@ -138,37 +138,7 @@ paths:
                         types: {type: array, items: {$ref: "#/components/schemas/MessageType"}}
                   stages:
                     type: array
-                    items:
-                      type: object
-                      required: [id, stage, status, counters]
-                      properties:
-                        id: {type: string}
-                        stage: {type: string}
-                        kind: {type: string, nullable: true, description: "sensor, fusion, recognizer, synthesizer or sink; null when the stage type is unknown"}
-                        version: {type: string}
-                        status: {type: string, enum: [ok, not_found, bad_params, create_failed, start_failed, stopped]}
-                        reason: {type: string, nullable: true}
-                        required: {type: boolean}
-                        inputs: {type: array, nullable: true, items: {type: string}, description: "the earlier stages it takes input from; null = every earlier stage"}
-                        params: {type: object, description: "effective: defaults filled in, relative paths resolved against the config file's folder"}
-                        counters:
-                          type: object
-                          properties:
-                            received: {type: integer}
-                            emitted: {type: integer}
-                            dropped: {type: integer}
-                            errors: {type: integer}
-                        rates: {type: object, additionalProperties: {type: number}}
-                        details: {type: object, description: "named counters per reason, e.g. dropped.malformed"}
-                        gauges: {type: object, additionalProperties: {type: number}}
-                        last_error: {type: string, nullable: true}
-                        health:
-                          type: object
-                          description: whether the stage can do its work (GET /api/health lists the degraded ones)
-                          required: [state, reason]
-                          properties:
-                            state: {type: string, enum: [ok, degraded]}
-                            reason: {type: string, nullable: true}
+                    items: {$ref: "#/components/schemas/PipelineStage"}
                   queue:
                     type: object
                     properties:
@@ -196,6 +166,143 @@ paths:
                   pipelines: {type: array, items: {type: string}}
         "403": {$ref: "#/components/responses/Forbidden"}
         "404": {$ref: "#/components/responses/Error"}
+  /api/pipeline/stages/{id}:
+    put:
+      operationId: replaceStage
+      tags: [daemon]
+      summary: Replace a stage's params (and type) while the pipeline runs
+      description: >-
+        Creates the stage anew with these params, checked by its type's schema (defaults filled
+        in, relative paths against the config file's folder), and swaps it in between two samples:
+        the other stages keep their state, and /ws clients stay connected. `stage` may name
+        another type of the same kind (the demo's sensor.replay becomes sensor.tcp); omitted, the
+        type stays. A sensor's old instance stops before the new one starts (they may want the
+        same port); if the new one cannot start, the old one is set up again and the answer is 409.
+        The edit is kept in the data dir's overlay.json before the answer, and applies at every
+        start until it is undone (DELETE /api/pipeline/stages/{id}/overlay).
+      parameters:
+        - {name: id, in: path, required: true, schema: {type: string}, example: sensor, description: "the stage's id in the pipeline"}
+        - {name: pipeline, in: query, required: false, schema: {type: string}, example: default, description: "pipeline name (default the first)"}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [params]
+              properties:
+                stage: {type: string, description: "a stage type of the same kind (GET /api/plugins); default the current one"}
+                params: {type: object, description: "the whole params object (it replaces the current one)"}
+            example: {"stage": "sensor.tcp", "params": {"listen": "127.0.0.1:9000", "format": "csv"}}
+      responses:
+        "200":
+          description: the stage as it now runs
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [pipeline, stage]
+                properties:
+                  pipeline: {type: string}
+                  stage: {$ref: "#/components/schemas/PipelineStage"}
+        "400": {$ref: "#/components/responses/BadJson"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/Error"}
+        "409":
+          description: "`wrong kind of stage`, or `stage not replaced` (it could not start, or it serves other REST routes than the running one: those are set up at start-up)"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Error"}
+              example: {"error": "stage not replaced", "detail": "start failed: cannot listen on 127.0.0.1:9000: Address already in use"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "422":
+          description: "`invalid params` with the field and the reason, or `unknown stage type`"
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Error"}
+              example: {"error": "invalid params", "detail": {"field": "params.format", "reason": "must be one of \"csv\", \"json\", \"binary\", got \"cvs\""}}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
+  /api/pipeline/stages/{id}/overlay:
+    delete:
+      operationId: undoStageEdit
+      tags: [daemon]
+      summary: Undo a stage's runtime edit, back to the config file's stage and params
+      parameters:
+        - {name: id, in: path, required: true, schema: {type: string}, example: sensor}
+        - {name: pipeline, in: query, required: false, schema: {type: string}, example: default}
+      responses:
+        "200":
+          description: the stage as it now runs
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [pipeline, stage]
+                properties:
+                  pipeline: {type: string}
+                  stage: {$ref: "#/components/schemas/PipelineStage"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
+  /api/pipeline/overlay:
+    get:
+      operationId: getPipelineOverlay
+      tags: [daemon]
+      summary: The runtime edits kept over the config file
+      responses:
+        "200":
+          description: the overlay, as overlay.json holds it
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [format, pipelines]
+                properties:
+                  format: {type: string, enum: [marionette.overlay/1]}
+                  pipelines:
+                    type: object
+                    description: pipeline name, then stage id, to the edit
+                    additionalProperties:
+                      type: object
+                      additionalProperties:
+                        type: object
+                        required: [stage, params, changed]
+                        properties:
+                          stage: {type: string}
+                          params: {type: object}
+                          changed: {type: string}
+              example: {"format": "marionette.overlay/1", "pipelines": {"default": {"sensor": {"stage": "sensor.tcp", "params": {"listen": "127.0.0.1:9000"}, "changed": "2026-12-22T10:00:00Z"}}}}
+        "403": {$ref: "#/components/responses/Forbidden"}
+    delete:
+      operationId: undoPipelineEdits
+      tags: [daemon]
+      summary: Undo every runtime edit of a pipeline
+      parameters:
+        - {name: pipeline, in: query, required: false, schema: {type: string}, example: default}
+      responses:
+        "200":
+          description: the stages put back
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [pipeline, restored]
+                properties:
+                  pipeline: {type: string}
+                  restored: {type: array, items: {type: string}}
+              example: {"pipeline": "default", "restored": ["sensor"]}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
   /api/skeleton:
     get:
       operationId: getSkeleton
@@ -917,6 +1024,53 @@ components:
           schema: {$ref: "#/components/schemas/Error"}
           example: {"error": "unsupported content type", "detail": "send Content-Type: application/json"}
   schemas:
+    PipelineStage:
+      type: object
+      required: [id, stage, status, counters]
+      properties:
+        id: {type: string}
+        stage: {type: string}
+        kind: {type: string, nullable: true, description: "sensor, fusion, recognizer, synthesizer or sink; null when the stage type is unknown"}
+        version: {type: string}
+        status: {type: string, enum: [ok, not_found, bad_params, create_failed, start_failed, stopped]}
+        reason: {type: string, nullable: true}
+        required: {type: boolean}
+        inputs: {type: array, nullable: true, items: {type: string}, description: "the earlier stages it takes input from; null = every earlier stage"}
+        params: {type: object, description: "effective: defaults filled in, relative paths resolved against the config file's folder"}
+        counters:
+          type: object
+          properties:
+            received: {type: integer}
+            emitted: {type: integer}
+            dropped: {type: integer}
+            errors: {type: integer}
+        rates: {type: object, additionalProperties: {type: number}}
+        details: {type: object, description: "named counters per reason, e.g. dropped.malformed"}
+        gauges: {type: object, additionalProperties: {type: number}}
+        last_error: {type: string, nullable: true}
+        health:
+          type: object
+          description: whether the stage can do its work (GET /api/health lists the degraded ones)
+          required: [state, reason]
+          properties:
+            state: {type: string, enum: [ok, degraded]}
+            reason: {type: string, nullable: true}
+        sources: {$ref: "#/components/schemas/StageSources"}
+    StageSources:
+      type: object
+      description: where the stage's type and each of its params come from
+      required: [source, params]
+      properties:
+        source: {type: string, enum: [file, overlay], description: "overlay: edited at runtime (PUT /api/pipeline/stages/{id}), kept in the data dir's overlay.json"}
+        changed: {type: string, description: "when it was edited (UTC, ISO 8601); overlay only"}
+        file:
+          type: object
+          description: the config file's own stage and params (overlay only)
+          properties:
+            stage: {type: string}
+            params: {type: object}
+        params: {type: object, description: "the effective params' tree, each leaf file, overlay or default"}
+      example: {"source": "overlay", "changed": "2026-12-22T10:00:00Z", "file": {"stage": "sensor.replay", "params": {"file": "../data/demo/digits-replay.csv", "loop": true}}, "params": {"listen": "overlay", "format": "overlay", "timeout_s": "default"}}
     Error:
       type: object
       required: [error, detail]

@@ -1,8 +1,10 @@
+add_subdirectory(sensor_check)
 # The daemon: everything but main() is in a static library so tests can link it.
 add_library(marionette_server STATIC
   config/json_schema.cpp
   config/config.cpp
   config/path_params.cpp
+  config/overlay.cpp
   registry/registry.cpp
   pipeline/owned_message.cpp
   pipeline/pipeline.cpp
@@ -18,6 +20,7 @@ add_library(marionette_server STATIC
   ws/session.cpp
   daemon/metrics.cpp
   daemon/rest_bridge.cpp
+  daemon/pipeline_editor.cpp
   daemon/own_files.cpp
   daemon/served_openapi.cpp
   daemon/daemon.cpp)

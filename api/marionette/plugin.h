@@ -33,7 +33,7 @@ extern "C" {
 #endif
 
 #define MARIONETTE_ABI_MAJOR 1
-#define MARIONETTE_ABI_MINOR 2
+#define MARIONETTE_ABI_MINOR 3
 
 /* The one symbol a module exports. */
 #define MARIONETTE_ENTRY_SYMBOL "marionette_plugin_entry"
@@ -257,6 +257,15 @@ struct mar_host {
    * stage meanwhile; the host logs each change once (at a bounded rate), so a stage may report
    * on every attempt. */
   void (*health)(const mar_host* host, mar_health health, const char* reason);
+
+  /* ABI 1.3. [pipeline-thread] Keep a change the stage made to its own params (a calibration it
+   * measured) across restarts. params_patch_json is a JSON merge patch (RFC 7396) over the stage's
+   * params; the host checks the result against the stage's schema and writes it to the runtime
+   * overlay (as PUT /api/pipeline/stages/{id} does) before it returns. The stage is not created
+   * again: it applies the change itself, after MAR_OK. MAR_BAD_PARAMS (error names the field)
+   * when the patched params fail the schema, MAR_ERROR when they could not be written; nothing
+   * changed then. */
+  mar_status (*save_params)(const mar_host* host, const char* params_patch_json, mar_error* error);
 };
 
 /* ---------------------------------------------------------------------------------------------

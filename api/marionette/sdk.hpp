@@ -117,6 +117,19 @@ class host_ref {
   }
   void degraded(const std::string& reason) const { health(MAR_HEALTH_DEGRADED, reason); }
   void healthy() const { health(MAR_HEALTH_OK); }
+  // See mar_host.save_params: throws sdk::error (MAR_BAD_PARAMS or MAR_ERROR) when the host
+  // refuses or cannot keep the patch, or is older than ABI 1.3.
+  void save_params(const nlohmann::json& patch) const {
+    if (host_->struct_size < offsetof(mar_host, save_params) + sizeof host_->save_params ||
+        !host_->save_params)
+      throw sdk::error(MAR_ERROR, "this host cannot keep params (it is older than ABI 1.3)");
+    mar_error e{};
+    const std::string text = patch.dump();
+    if (const mar_status s = host_->save_params(host_, text.c_str(), &e); s != MAR_OK) {
+      e.message[sizeof e.message - 1] = 0;
+      throw sdk::error(s, e.message[0] ? e.message : "the host did not keep the params");
+    }
+  }
 
   template <class Extension>
   const Extension* peer(const char* ext_id, mar_stage** peer_stage = nullptr) const {

@@ -113,6 +113,8 @@ std::vector<stage_config> parse_stages(json& stages, const std::string& path,
     s.params = stages[i]["params"];
     s.required = stages[i]["required"].get<bool>();
     s.path = at;
+    s.file_stage = s.stage;
+    s.file_params = s.params;
     if (stages[i].contains("inputs")) {
       s.inputs.emplace();
       const json& inputs = stages[i]["inputs"];

@@ -59,6 +59,11 @@ struct stage_config {
   // The earlier stages whose messages this one receives; nullopt = every earlier stage.
   std::optional<std::vector<std::string>> inputs;
   std::string path;  // where it sits in the file, e.g. "pipeline[1]"
+  // The file's own stage type and params; they differ from stage/params when the runtime overlay
+  // (config/overlay.hpp) edited the stage.
+  std::string file_stage;
+  nlohmann::json file_params;
+  std::string edited_in;  // the overlay file the edit comes from; "" when the stage is as in the file
 };
 
 struct pipeline_config {

@@ -16,9 +16,11 @@
 #include <thread>
 
 #include "config/config.hpp"
+#include "config/overlay.hpp"
 #include "daemon/metrics.hpp"
 #include "daemon/openapi_document.hpp"
 #include "daemon/own_files.hpp"
+#include "daemon/pipeline_editor.hpp"
 #include "daemon/rest_bridge.hpp"
 #include "daemon/served_openapi.hpp"
 #include "http/server.hpp"
@@ -47,6 +49,7 @@ struct daemon_state {
   std::vector<std::unique_ptr<ws::hub>> hubs;
   std::vector<std::unique_ptr<pipeline::pipeline>> pipelines;
   std::map<std::string, std::shared_ptr<rest_queue>> rest_queues;  // by pipeline name
+  std::unique_ptr<pipeline_editor> editor;                         // replaces stages of the pipelines
   std::unique_ptr<asio::io_context> ioc;
   std::unique_ptr<http::server> server;
   std::vector<std::thread> threads;
@@ -67,7 +70,8 @@ struct daemon_state {
 
 json configured_stages(const daemon_state& d) {
   json out = json::array();
-  for (const auto& p : d.pipelines)
+  for (const auto& p : d.pipelines) {
+    const auto lock = p->lock_layout();
     for (const auto& s : p->stages())
       out.push_back({{"pipeline", p->name()},
                      {"id", s->config.id},
@@ -75,6 +79,7 @@ json configured_stages(const daemon_state& d) {
                      {"status", pipeline::to_string(s->status)},
                      {"reason", s->reason.empty() ? json(nullptr) : json(s->reason)},
                      {"module", s->type ? json(s->type->module->origin) : json(nullptr)}});
+  }
   return out;
 }
 
@@ -86,6 +91,7 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
     for (const auto& p : d.pipelines) {
       pipelines.push_back({{"name", p->name()}, {"running", p->running()}});
       all_running = all_running && p->running();
+      const auto lock = p->lock_layout();
       for (const auto& slot : p->stages()) {
         if (slot->status != pipeline::stage_status::ok) continue;
         if (auto [is_degraded, reason] = slot->counters.health(); is_degraded)
@@ -113,6 +119,12 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
         pipeline::pipeline* p = d.find_pipeline(name);
         if (!p) return respond(http::error_response(beast_http::status::not_found, "no such pipeline", name));
         json body = p->describe();
+        {
+          const auto lock = p->lock_layout();
+          for (auto& stage : body["stages"])
+            for (const auto& slot : p->stages())
+              if (slot->config.id == stage["id"]) stage["sources"] = d.editor->sources(name, *slot);
+        }
         if (ws::hub* h = d.find_hub(name)) {
           const auto s = h->stats();
           body["clients"] = {{"connected", s.clients},           {"connected_total", s.connected_total},
@@ -151,15 +163,11 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
   routes.add(
       "GET", "/api/skeleton", false, "", [&d](const http::request_context& ctx, http::responder respond) {
         const std::string name = ctx.query_param("pipeline").value_or(d.pipelines.front()->name());
-        pipeline::pipeline* p = d.find_pipeline(name);
-        if (!p) return respond(http::error_response(beast_http::status::not_found, "no such pipeline", name));
-        const auto [slot, ext] = p->find_extension(MARIONETTE_EXT_SKELETON);
-        const mar_skeleton* sk =
-            ext ? static_cast<const mar_skeleton_extension*>(ext)->skeleton(slot->stage) : nullptr;
+        ws::hub* h = d.find_hub(name);
+        if (!h) return respond(http::error_response(beast_http::status::not_found, "no such pipeline", name));
         http::response r{beast_http::status::ok, 11};
         r.set(beast_http::field::content_type, "application/json");
-        r.body() = stream_json::skeleton_message(sk, name).dump(-1, ' ', false,
-                                                                nlohmann::json::error_handler_t::replace);
+        r.body() = h->skeleton_json().dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
         r.prepare_payload();
         respond(std::move(r));
       });
@@ -217,6 +225,21 @@ int serve(const serve_options& options) {
     return 2;
   }
 
+  // Runtime edits of the pipeline are kept over the file (config/overlay.hpp).
+  const std::filesystem::path overlay_path = config::overlay_file(d.cfg);
+  config::overlay overlay;
+  try {
+    overlay = config::load_overlay(overlay_path);
+  } catch (const config::config_error& e) {
+    spdlog::error("{}", e.what());
+    std::fprintf(stderr, "marionette: %s\n", e.what());
+    return 2;
+  }
+  for (const std::string& entry : config::apply_overlay(overlay, overlay_path, d.cfg))
+    spdlog::warn(
+        "{}: the runtime edit of {} names a stage the config file no longer has; it is kept, not used",
+        overlay_path.string(), entry);
+
   // The daemon's own modules first: their stage ids are taken only where plugin_overrides says.
   const own_files own = find_own_files();
   if (own.plugin_dir.empty())
@@ -238,6 +261,13 @@ int serve(const serve_options& options) {
         h->set_skeleton(static_cast<const mar_skeleton_extension*>(ext)->skeleton(slot->stage));
       p->set_observer(
           [hub = h.get()](const mar_message& m, const pipeline::stage_slot&) { hub->on_message(m); });
+      // A replaced stage that drew the avatar hands its skeleton over before it goes.
+      p->set_replaced_hook([hub = h.get()](const pipeline::stage_slot& slot) {
+        if (!slot.stage->get_extension) return;
+        if (const auto* ext = static_cast<const mar_skeleton_extension*>(
+                slot.stage->get_extension(slot.stage, MARIONETTE_EXT_SKELETON)))
+          hub->announce_skeleton(ext->skeleton(slot.stage));
+      });
       d.pipelines.push_back(std::move(p));
       d.hubs.push_back(std::move(h));
     }
@@ -247,7 +277,14 @@ int serve(const serve_options& options) {
     return 2;
   }
 
+  d.editor = std::make_unique<pipeline_editor>(d.cfg, d.reg, d.pipelines, std::move(overlay));
+  for (auto& p : d.pipelines)
+    p->set_params_saver([editor = d.editor.get()](pipeline::stage_slot& slot, const json& patch) {
+      return editor->save_params(slot, patch);
+    });
+
   http::route_table routes;
+  d.editor->add_routes(routes);
   for (auto& p : d.pipelines) {
     auto queue = std::make_shared<rest_queue>(d.cfg.server.max_queued_requests);
     d.rest_queues[p->name()] = queue;
@@ -309,6 +346,7 @@ int serve(const serve_options& options) {
   const double t0 = monotonic_now();
   d.server->stop_accepting();
   for (auto& h : d.hubs) h->close_all();
+  d.editor->stop();
   for (auto& p : d.pipelines) p->stop();
   // Give clients a moment to take their close frames, then stop the network threads.
   while (d.server->stats().connections > 0 && monotonic_now() - t0 < 0.5)

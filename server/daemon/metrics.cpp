@@ -94,6 +94,7 @@ std::string render_metrics(const registry::registry& reg,
 
   for (const auto& p : pipelines) {
     const std::string pl = escape(p->name());
+    const auto layout = p->lock_layout();
     for (const auto& slot : p->stages()) {
       const auto c = slot->counters.snapshot();
       const std::string labels = fmt::format("pipeline=\"{}\",stage=\"{}\"", pl, escape(slot->config.id));

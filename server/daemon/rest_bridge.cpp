@@ -1,7 +1,12 @@
 #include "daemon/rest_bridge.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <iterator>
+#include <set>
 
 namespace marionette::daemon {
 
@@ -25,9 +30,29 @@ void respond_thunk(void* context, int status, const char* content_type, const ch
   a.body.assign(body ? body : "", body ? size : 0);
 }
 
+// The stage's route `method pattern` as its current instance offers it: the instance may have been
+// replaced since the route was added. {nullptr, 0} when it no longer offers it.
+std::pair<const mar_rest_extension*, uint32_t> current_route(const pipeline::stage_slot& slot,
+                                                             const std::string& method,
+                                                             const std::string& pattern) {
+  if (!slot.stage || !slot.stage->get_extension) return {nullptr, 0};
+  const auto* ext =
+      static_cast<const mar_rest_extension*>(slot.stage->get_extension(slot.stage, MARIONETTE_EXT_REST));
+  if (!ext || !ext->handle) return {nullptr, 0};
+  for (uint32_t i = 0; i < ext->route_count; ++i)
+    if (ext->routes[i].method && ext->routes[i].pattern && method == ext->routes[i].method &&
+        pattern == ext->routes[i].pattern)
+      return {ext, i};
+  return {nullptr, 0};
+}
+
 // Hands the request to the stage ([pipeline-thread]) and turns its answer into a response.
-http::response handle_on_pipeline_thread(pipeline::stage_slot& slot, const mar_rest_extension& ext,
-                                         uint32_t route, const http::request_context& ctx) {
+http::response handle_on_pipeline_thread(pipeline::stage_slot& slot, const std::string& method_pattern,
+                                         const std::string& route_pattern, const http::request_context& ctx) {
+  const auto [ext, route] = current_route(slot, method_pattern, route_pattern);
+  if (!ext)
+    return http::error_response(beast_http::status::not_found, "the stage no longer serves this route",
+                                slot.config.id);
   const http::request& req = *ctx.req;
   std::vector<const char*> names, values;
   for (const auto& [k, v] : ctx.params) {
@@ -41,7 +66,7 @@ http::response handle_on_pipeline_thread(pipeline::stage_slot& slot, const mar_r
                      names.data(),      values.data()};
   answer a;
   mar_http_responder responder{&a, &respond_thunk};
-  if (slot.stage) ext.handle(slot.stage, route, &r, &responder);
+  ext->handle(slot.stage, route, &r, &responder);
   if (!a.given)
     return http::error_response(beast_http::status::internal_server_error, "the stage gave no answer",
                                 slot.config.id);
@@ -84,6 +109,36 @@ void add_route_listing(http::route_table& routes) {
   });
 }
 
+namespace {
+std::set<std::string> route_names(const mar_stage* stage) {
+  std::set<std::string> out;
+  if (!stage || !stage->get_extension) return out;
+  const auto* ext = static_cast<const mar_rest_extension*>(stage->get_extension(stage, MARIONETTE_EXT_REST));
+  if (!ext || !ext->handle) return out;
+  for (uint32_t i = 0; i < ext->route_count; ++i) {
+    const mar_rest_route& r = ext->routes[i];
+    if (r.method && r.pattern)
+      out.insert(fmt::format("{} {}{}{}", r.method, r.pattern, r.mutating ? " (token)" : "",
+                             r.consumes && *r.consumes ? fmt::format(" ({})", r.consumes) : ""));
+  }
+  return out;
+}
+}  // namespace
+
+std::optional<std::string> routes_differ(const pipeline::stage_slot& slot, const mar_stage& next) {
+  const std::set<std::string> served = route_names(slot.stage), offered = route_names(&next);
+  if (served == offered) return std::nullopt;
+  std::vector<std::string> added, gone;
+  std::set_difference(offered.begin(), offered.end(), served.begin(), served.end(),
+                      std::back_inserter(added));
+  std::set_difference(served.begin(), served.end(), offered.begin(), offered.end(), std::back_inserter(gone));
+  return fmt::format(
+      "the new stage serves other REST routes than the running one (new: {}; gone: {}); routes "
+      "are set up at start-up: put the stage in the config file and restart",
+      added.empty() ? "none" : fmt::format("{}", fmt::join(added, ", ")),
+      gone.empty() ? "none" : fmt::format("{}", fmt::join(gone, ", ")));
+}
+
 bool rest_queue::enter() {
   if (pending_.fetch_add(1) >= limit_) {
     pending_.fetch_sub(1);
@@ -119,10 +174,12 @@ void add_stage_routes(pipeline::pipeline& p, http::route_table& routes, std::sha
         spdlog::info("[{}] {} {} is served by an earlier stage; this one's is {}", owner, route.method,
                      route.pattern, *prefixed);
       pipeline::pipeline* pl = &p;
+      const std::string method = route.method, stage_pattern = route.pattern;
       for (const std::string& pattern : patterns) {
         routes.add(
             route.method, pattern, route.mutating != 0, route.consumes ? route.consumes : "",
-            [pl, slot, ext, i, queue](const http::request_context& ctx, http::responder respond) {
+            [pl, slot, method, stage_pattern, queue](const http::request_context& ctx,
+                                                     http::responder respond) {
               if (!queue->enter()) {
                 auto r = http::error_response(beast_http::status::service_unavailable, "busy",
                                               fmt::format("{} requests are waiting for the pipeline; "
@@ -132,10 +189,10 @@ void add_stage_routes(pipeline::pipeline& p, http::route_table& routes, std::sha
                 return respond(std::move(r));
               }
               auto gone = ctx.watch_hang_up ? ctx.watch_hang_up() : nullptr;
-              const bool queued = pl->post([slot, ext, i, ctx, respond, queue, gone] {
+              const bool queued = pl->post([slot, method, stage_pattern, ctx, respond, queue, gone] {
                 queue->leave();
                 if (gone && gone->load()) return queue->abandoned();  // nobody would read the answer
-                respond(handle_on_pipeline_thread(*slot, *ext, i, ctx));
+                respond(handle_on_pipeline_thread(*slot, method, stage_pattern, ctx));
               });
               if (!queued) {
                 queue->leave();

@@ -47,6 +47,10 @@ std::optional<std::string> instance_pattern(std::string_view pipeline, std::stri
 // client hung up while it waited is skipped.
 void add_stage_routes(pipeline::pipeline& p, http::route_table& routes, std::shared_ptr<rest_queue> queue);
 
+// Why `next` may not replace the slot's instance at runtime: the routes were added at start-up, so
+// a replacement must serve the same ones (method, pattern, token and body type). nullopt when it does.
+std::optional<std::string> routes_differ(const pipeline::stage_slot& slot, const mar_stage& next);
+
 // Adds GET /api/routes (if absent): every route of the table as it is when the request comes,
 // so routes added later (the daemon's own) are listed too.
 void add_route_listing(http::route_table& routes);

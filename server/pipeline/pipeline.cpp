@@ -11,6 +11,7 @@
 #include <future>
 
 #include <marionette/atomic_file.hpp>
+#include <marionette/json_limits.hpp>
 
 #include "config/json_schema.hpp"
 #include "config/path_params.hpp"
@@ -56,7 +57,8 @@ double monotonic_now() {
   return duration<double>(steady_clock::now().time_since_epoch()).count();
 }
 
-stage_slot& slot_of(const mar_host* host) { return *static_cast<stage_slot*>(host->host_data); }
+stage_binding& binding_of(const mar_host* host) { return *static_cast<stage_binding*>(host->host_data); }
+stage_slot& slot_of(const mar_host* host) { return *binding_of(host).slot; }
 
 spdlog::level::level_enum to_spdlog(mar_log_level level) {
   switch (level) {
@@ -78,12 +80,12 @@ void host_log(const mar_host* host, mar_log_level level, const char* message) {
   spdlog::log(to_spdlog(level), "[{}/{}] {}", host->pipeline_name, host->stage_id, message ? message : "");
 }
 mar_status host_emit(const mar_host* host, const mar_message* message) {
-  stage_slot& slot = slot_of(host);
+  stage_binding& binding = binding_of(host);
   if (!message || !message->as.any) {
-    slot.counters.errors.fetch_add(1, std::memory_order_relaxed);
+    binding.slot->counters.errors.fetch_add(1, std::memory_order_relaxed);
     return MAR_ERROR;
   }
-  return slot.owner->emit_from(slot, *message);
+  return binding.slot->owner->emit_from(binding, *message);
 }
 double host_now(const mar_host*) { return monotonic_now(); }
 void host_count(const mar_host* host, const char* name, const char* reason, uint64_t delta) {
@@ -112,6 +114,11 @@ void host_health(const mar_host* host, mar_health health, const char* reason) {
     spdlog::info("[{}/{}] working again{}", host->pipeline_name, host->stage_id, more);
 }
 
+mar_status host_save_params(const mar_host* host, const char* patch_json, mar_error* error) {
+  stage_slot& slot = slot_of(host);
+  return slot.owner->save_params(slot, patch_json, error);
+}
+
 bool message_type_known(mar_message_type t) { return t >= MAR_MSG_IMU && t <= MAR_MSG_POSE; }
 
 }  // namespace
@@ -123,8 +130,48 @@ pipeline::pipeline(config::pipeline_config config, std::filesystem::path config_
 pipeline::~pipeline() { stop(); }
 
 void pipeline::fail(const stage_slot& slot, const std::string& what) const {
-  throw startup_error(fmt::format("{}: {} (stage \"{}\", {}): {}", config_file_.string(), slot.config.path,
-                                  slot.config.id, slot.config.stage, what));
+  const std::string edited =
+      slot.config.edited_in.empty()
+          ? ""
+          : fmt::format(
+                " (its type and params are a runtime edit kept in {}: remove the stage's entry there, "
+                "or the file, to start from the config file's)",
+                slot.config.edited_in);
+  throw startup_error(fmt::format("{}: {} (stage \"{}\", {}): {}{}", config_file_.string(), slot.config.path,
+                                  slot.config.id, slot.config.stage, what, edited));
+}
+
+pipeline::created pipeline::create_instance(stage_slot& slot, const registry::stage_type& type,
+                                            const nlohmann::json& params, mar_error& error) {
+  created out;
+  out.binding = std::make_unique<stage_binding>();
+  out.binding->slot = &slot;
+  out.binding->type = &type;
+  mar_host& host = out.binding->host;
+  host.struct_size = sizeof(mar_host);
+  host.host_data = out.binding.get();
+  host.log = &host_log;
+  host.emit = &host_emit;
+  host.now = &host_now;
+  host.count = &host_count;
+  host.gauge = &host_gauge;
+  host.peer_extension = &host_peer_extension;
+  host.health = &host_health;
+  host.save_params = &host_save_params;
+  host.data_dir = slot.data_dir.c_str();
+  host.stage_id = slot.config.id.c_str();
+  host.pipeline_name = config_.name.c_str();
+
+  const std::string params_text = params.dump();
+  const mar_stage_factory* factory = type.module->factory;
+  // Said before the call: if the module crashes in create(), the log's last line names it.
+  spdlog::info("[{}/{}] creating {} {} from {}", name(), slot.config.id, type.id, type.version,
+               type.module->origin);
+  out.stage = factory->create(factory, type.index, &host, params_text.c_str(), &error);
+  error.message[sizeof error.message - 1] = 0;
+  if (!out.stage && !error.message[0])
+    std::snprintf(error.message, sizeof error.message, "%s", "create() returned nothing");
+  return out;
 }
 
 void pipeline::build(const registry::registry& reg) {
@@ -178,35 +225,17 @@ void pipeline::build(const registry::registry& reg) {
       spdlog::info("stage {}: removed {} temporary file(s) left by an interrupted write", slot.config.id,
                    stale);
 
-    slot.host.struct_size = sizeof(mar_host);
-    slot.host.host_data = &slot;
-    slot.host.log = &host_log;
-    slot.host.emit = &host_emit;
-    slot.host.now = &host_now;
-    slot.host.count = &host_count;
-    slot.host.gauge = &host_gauge;
-    slot.host.peer_extension = &host_peer_extension;
-    slot.host.health = &host_health;
-    slot.host.data_dir = slot.data_dir.c_str();
-    slot.host.stage_id = slot.config.id.c_str();
-    slot.host.pipeline_name = config_.name.c_str();
-
     mar_error error{};
-    const std::string params_text = slot.params.dump();
-    const mar_stage_factory* factory = slot.type->module->factory;
-    // Said before the call: if the module crashes in create(), the log's last line names it.
-    spdlog::info("[{}/{}] creating {} {} from {}", name(), slot.config.id, slot.type->id, slot.type->version,
-                 slot.type->module->origin);
-    slot.stage = factory->create(factory, slot.type->index, &slot.host, params_text.c_str(), &error);
-    if (!slot.stage) {
-      error.message[sizeof error.message - 1] = 0;
+    created made = create_instance(slot, *slot.type, slot.params, error);
+    if (!made.stage) {
       const bool params = error.code == MAR_BAD_PARAMS;
-      const std::string what = error.message[0] ? error.message : "create() returned nothing";
       // A stage's own "field: why" gets the field's place in the config, as the schema's errors have.
       set_failed(params ? stage_status::bad_params : stage_status::create_failed,
-                 params ? fmt::format("{}.params.{}", slot.config.path, what) : what);
+                 params ? fmt::format("{}.params.{}", slot.config.path, error.message) : error.message);
       continue;
     }
+    slot.stage = made.stage;
+    slot.binding = std::move(made.binding);
     chain_.push_back(&slot);
     spdlog::debug("[{}/{}] {} ready", name(), slot.config.id, slot.type->id);
   }
@@ -240,6 +269,7 @@ void pipeline::check_wiring() const {
 // stages that take input from it (their "inputs" name it, or they name none) and accept a type it
 // may emit.
 void pipeline::wire() {
+  const std::lock_guard lock(layout_mutex_);
   edges_ = json::array();
   for (stage_slot* source : chain_) {
     source->targets.clear();
@@ -296,7 +326,8 @@ void pipeline::schedule_tick(stage_slot& slot) {
   slot.tick_timer->expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(slot.stage->tick_interval)));
   slot.tick_timer->async_wait([this, &slot](const boost::system::error_code& ec) {
-    if (ec || !running_) return;
+    // A replacement may have come between the timer firing and this handler.
+    if (ec || !running_ || !slot.stage || !slot.stage->tick) return;
     slot.stage->tick(slot.stage, monotonic_now());
     schedule_tick(slot);
   });
@@ -357,8 +388,162 @@ bool pipeline::post(std::function<void()> fn) {
   return true;
 }
 
-mar_status pipeline::emit_from(stage_slot& source, const mar_message& message) {
-  if (!message_type_known(message.type) || !(source.type->emits & MAR_MASK(message.type))) {
+mar_status pipeline::save_params(stage_slot& slot, const char* patch_json, mar_error* error) {
+  const auto refuse = [error](mar_status code, const std::string& why) {
+    if (error) {
+      error->code = code;
+      std::snprintf(error->message, sizeof error->message, "%s", why.c_str());
+    }
+    return code;
+  };
+  if (!io_.get_executor().running_in_this_thread())
+    return refuse(MAR_ERROR, "save_params is a pipeline-thread call");
+  if (!params_saver_) return refuse(MAR_ERROR, "this host does not keep params");
+  const json patch = sdk::parse_json_or_discarded(patch_json ? patch_json : "");
+  if (!patch.is_object()) return refuse(MAR_BAD_PARAMS, "the patch must be a JSON object");
+  save_result saved = params_saver_(slot, patch);
+  if (saved.status != MAR_OK) return refuse(saved.status, saved.message);
+  const std::lock_guard lock(layout_mutex_);
+  slot.params = std::move(saved.params);
+  return MAR_OK;
+}
+
+bool pipeline::run_on_pipeline_thread(const std::function<void()>& fn) {
+  std::promise<void> done;
+  if (!post([&] {
+        fn();
+        done.set_value();
+      }))
+    return false;
+  done.get_future().wait();
+  return true;
+}
+
+std::optional<replace_error> pipeline::replace_stage(
+    const std::string& id, const registry::stage_type& type, nlohmann::json params,
+    const std::function<std::optional<std::string>(const mar_stage&)>& vet) {
+  const auto found =
+      std::find_if(slots_.begin(), slots_.end(), [&](const auto& s) { return s->config.id == id; });
+  if (found == slots_.end())
+    return replace_error{404, fmt::format("pipeline {} has no stage \"{}\"", name(), id)};
+  if (!running_) return replace_error{409, fmt::format("pipeline {} is not running", name())};
+  stage_slot& slot = **found;
+  if (slot.config.inputs && !slot.config.inputs->empty()) {
+    uint32_t offered = 0;
+    for (const std::string& input : *slot.config.inputs)
+      for (const auto& other : slots_)
+        if (other->config.id == input && other->type) offered |= other->type->emits;
+    if (!(offered & type.accepts))
+      return replace_error{
+          422,
+          fmt::format("{} accepts {} and its inputs ({}) emit {}: it would receive nothing", type.id,
+                      registry::message_type_names(type.accepts).dump(), fmt::join(*slot.config.inputs, ", "),
+                      registry::message_type_names(offered).dump())};
+  }
+  if (slot.data_dir.empty()) {  // a stage left out at start-up never had one
+    slot.data_dir = (data_dir_ / config_.name / slot.config.id).string();
+    std::error_code ec;
+    std::filesystem::create_directories(slot.data_dir, ec);
+    if (ec)
+      return replace_error{409, fmt::format("cannot create data dir {}: {}", slot.data_dir, ec.message())};
+  }
+
+  mar_error error{};
+  // The counters start again with the instance that will report into them (the old one's last
+  // messages may still count).
+  const counters_snapshot before = slot.counters.snapshot();
+  slot.counters.reset();
+  created made = create_instance(slot, type, params, error);
+  if (!made.stage) {
+    slot.counters.restore(before);
+    if (error.code == MAR_BAD_PARAMS) return replace_error{422, fmt::format("params.{}", error.message)};
+    return replace_error{409, fmt::format("create failed: {}", error.message)};
+  }
+  const auto discard = [](created& c) {
+    if (c.stage->destroy) c.stage->destroy(c.stage);
+    c.stage = nullptr;
+  };
+  if (vet)
+    if (auto why = vet(*made.stage)) {
+      discard(made);
+      slot.counters.restore(before);
+      return replace_error{409, *why};
+    }
+
+  // Swaps `next` into the slot between two messages; returns the instance it replaced.
+  const auto swap_in = [&](created& next, const registry::stage_type& next_type, const json& next_params) {
+    created previous;
+    run_on_pipeline_thread([&] {
+      {
+        const std::lock_guard lock(layout_mutex_);
+        previous.stage = slot.stage;
+        previous.binding = std::move(slot.binding);
+        slot.stage = next.stage;
+        slot.binding = std::move(next.binding);
+        slot.type = &next_type;
+        slot.params = next_params;
+        slot.config.stage = next_type.id;
+        slot.config.params = next_params;
+        slot.status = stage_status::ok;
+        slot.reason.clear();
+        if (std::find(chain_.begin(), chain_.end(), &slot) == chain_.end()) {
+          const auto at = std::find_if(chain_.begin(), chain_.end(),
+                                       [&](stage_slot* s) { return s->index > slot.index; });
+          chain_.insert(at, &slot);
+        }
+      }
+      wire();
+      if (slot.tick_timer) slot.tick_timer->cancel();
+      if (slot.stage->tick && slot.stage->tick_interval > 0) schedule_tick(slot);
+      if (replaced_) replaced_(slot);
+    });
+    next.stage = nullptr;
+    return previous;
+  };
+
+  const bool is_sensor = type.kind == MAR_KIND_SENSOR;
+  mar_stage* old = slot.stage;
+  const registry::stage_type* old_type = slot.type;
+  const json old_params = slot.params;
+  // A source goes first: the new one may listen on the same port. What it queued is still delivered.
+  if (is_sensor && old && old->stop) old->stop(old);
+  if (made.stage->start) {
+    mar_error start_error{};
+    if (made.stage->start(made.stage, &start_error) != MAR_OK) {
+      start_error.message[sizeof start_error.message - 1] = 0;
+      const std::string why = start_error.message[0] ? start_error.message : "start() failed";
+      discard(made);
+      slot.counters.restore(before);
+      if (is_sensor && old) {
+        // The old source is stopped for good: set its configuration up again.
+        mar_error again_error{};
+        created again = create_instance(slot, *old_type, old_params, again_error);
+        if (again.stage && (!again.stage->start || again.stage->start(again.stage, &again_error) == MAR_OK)) {
+          created stopped = swap_in(again, *old_type, old_params);
+          if (stopped.stage && stopped.stage->destroy) stopped.stage->destroy(stopped.stage);
+        } else {
+          if (again.stage) discard(again);
+          const std::lock_guard lock(layout_mutex_);
+          slot.status = stage_status::start_failed;
+          slot.reason = fmt::format("restarting it after a failed replacement: {}", again_error.message);
+          spdlog::error("[{}/{}] {}", name(), slot.config.id, slot.reason);
+        }
+      }
+      return replace_error{409, fmt::format("start failed: {}", why)};
+    }
+  }
+  created previous = swap_in(made, type, params);
+  if (previous.stage) {
+    if (!is_sensor && previous.stage->stop) previous.stage->stop(previous.stage);
+    if (previous.stage->destroy) previous.stage->destroy(previous.stage);
+  }
+  spdlog::info("[{}/{}] now {} {}", name(), slot.config.id, type.id, type.version);
+  return std::nullopt;
+}
+
+mar_status pipeline::emit_from(stage_binding& binding, const mar_message& message) {
+  stage_slot& source = *binding.slot;
+  if (!message_type_known(message.type) || !(binding.type->emits & MAR_MASK(message.type))) {
     source.counters.count("errors", "undeclared_message_type", 1);
     return MAR_ERROR;
   }
@@ -444,6 +629,7 @@ const void* host_peer_extension(const mar_host* host, const char* id, mar_stage*
 }  // namespace
 
 json pipeline::describe() const {
+  const std::lock_guard lock(layout_mutex_);
   json stages = json::array();
   for (const auto& slot : slots_) {
     const counters_snapshot c = slot->counters.snapshot();

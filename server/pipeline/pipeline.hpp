@@ -4,7 +4,13 @@
 // type and takes input from i (a stage's "inputs", by default every earlier stage), and to the
 // observer (the WebSocket broadcaster). Several pipelines may run side by side.
 //
-// Thread-safety: build/start/stop on the main thread; post() and the accessors from any thread.
+// A live stage may be replaced while the pipeline runs (replace_stage): the new instance is created
+// and started off the pipeline thread, swapped in on it between two messages, and the old one is
+// stopped and destroyed after; the other stages keep their state.
+//
+// Thread-safety: build/start/stop/replace_stage on a control thread (one at a time); post() and
+// the accessors from any thread. Readers of the stages' layout (type, params, status) off the
+// pipeline thread hold lock_layout().
 #pragma once
 
 #include <marionette/plugin.h>
@@ -15,7 +21,9 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -38,6 +46,16 @@ class startup_error : public std::runtime_error {
 enum class stage_status { ok, not_found, bad_params, create_failed, start_failed, stopped };
 std::string_view to_string(stage_status s);
 
+struct stage_slot;
+
+// The host table of one created stage instance: a slot gets a new one with each replacement, so
+// an instance's own type stays attached to what it emits.
+struct stage_binding {
+  mar_host host{};
+  stage_slot* slot = nullptr;
+  const registry::stage_type* type = nullptr;
+};
+
 // One configured stage and its place in the chain.
 struct stage_slot {
   config::stage_config config;
@@ -46,7 +64,7 @@ struct stage_slot {
   std::string reason;
   nlohmann::json params;  // effective params (defaults filled in)
   mar_stage* stage = nullptr;
-  mar_host host{};
+  std::unique_ptr<stage_binding> binding;  // the host table of `stage`
   std::string data_dir;
   stage_counters counters;
   stats::fault_log health_log{10, 60.0};  // bounds the lines about health changes
@@ -54,6 +72,19 @@ struct stage_slot {
   std::vector<stage_slot*> targets;  // the live stages that take this one's messages, in order
   class pipeline* owner = nullptr;
   size_t index = 0;
+};
+
+// Why a replacement was refused, for the REST answer (422 bad params, 409 refused or failed to start).
+struct replace_error {
+  int status = 422;
+  std::string message;
+};
+
+// What mar_host.save_params gives back: the effective params on success, or the error.
+struct save_result {
+  mar_status status = MAR_OK;
+  std::string message;
+  nlohmann::json params;
 };
 
 class pipeline {
@@ -76,6 +107,26 @@ class pipeline {
   // stage. Idempotent.
   void stop();
 
+  // Replaces stage `id` by a new instance of `type` created with `params` (validated against the
+  // type's schema by the caller, defaults and paths filled in), without stopping the pipeline.
+  // `vet` may refuse the created instance before it starts (nullopt accepts). A sensor's old
+  // instance is stopped before the new one starts (they may want the same port); if the new one
+  // fails to start, the old configuration is set up again. Blocks until done.
+  // [control-thread] one replacement at a time; never on the pipeline thread.
+  std::optional<replace_error> replace_stage(
+      const std::string& id, const registry::stage_type& type, nlohmann::json params,
+      const std::function<std::optional<std::string>(const mar_stage&)>& vet = {});
+  // Called on the pipeline thread after a replacement is swapped in, before the old instance goes.
+  void set_replaced_hook(std::function<void(const stage_slot&)> fn) { replaced_ = std::move(fn); }
+  // Keeps a stage's own change of its params (mar_host.save_params); without one set, a stage's
+  // call is answered MAR_ERROR. [pipeline-thread] is where it is called.
+  void set_params_saver(std::function<save_result(stage_slot&, const nlohmann::json& patch)> fn) {
+    params_saver_ = std::move(fn);
+  }
+  mar_status save_params(stage_slot& slot, const char* patch_json, mar_error* error);
+  // Held by readers of the slots' type, params, status and stage off the pipeline thread.
+  std::unique_lock<std::mutex> lock_layout() const { return std::unique_lock(layout_mutex_); }
+
   // Runs fn on the pipeline thread. false (and fn not run) when the pipeline is not running.
   bool post(std::function<void()> fn);
   bool running() const { return running_.load(); }
@@ -94,10 +145,19 @@ class pipeline {
   // {"name", "stages": [...], "queue": {...}} for GET /api/pipeline.
   nlohmann::json describe() const;
 
-  // Host-table entry points (stage_slot* in host_data).
-  mar_status emit_from(stage_slot& source, const mar_message& message);
+  // Host-table entry points (stage_binding* in host_data).
+  mar_status emit_from(stage_binding& source, const mar_message& message);
 
  private:
+  // A created instance of `type` for `slot`, not started; nullptr and `error` filled on failure.
+  struct created {
+    mar_stage* stage = nullptr;
+    std::unique_ptr<stage_binding> binding;
+  };
+  created create_instance(stage_slot& slot, const registry::stage_type& type, const nlohmann::json& params,
+                          mar_error& error);
+  // Runs fn on the pipeline thread and waits for it; false when the pipeline is not running.
+  bool run_on_pipeline_thread(const std::function<void()>& fn);
   void check_wiring() const;
   void wire();  // fills each slot's targets and edges_
   void deliver(size_t from, const mar_message& message);
@@ -111,7 +171,10 @@ class pipeline {
   std::vector<std::unique_ptr<stage_slot>> slots_;
   std::vector<stage_slot*> chain_;  // live stages, in order
   observer observer_;
-  nlohmann::json edges_ = nlohmann::json::array();  // set by wire() before the thread starts; read-only after
+  std::function<void(const stage_slot&)> replaced_;
+  std::function<save_result(stage_slot&, const nlohmann::json&)> params_saver_;
+  mutable std::mutex layout_mutex_;
+  nlohmann::json edges_ = nlohmann::json::array();  // set by wire(), under layout_mutex_
 
   boost::asio::io_context io_{1};
   std::unique_ptr<boost::asio::executor_work_guard<boost::asio::io_context::executor_type>> work_;

@@ -53,6 +53,32 @@ class stage_counters {
     std::lock_guard lock(mutex_);
     last_error_ = std::move(message);
   }
+  // Back to nothing counted, for a stage replaced at runtime: its counters describe the new instance
+  // (a Prometheus counter may reset; rate() allows for it).
+  void reset() {
+    received = emitted = dropped = errors = 0;
+    std::lock_guard lock(mutex_);
+    named_.clear();
+    gauges_.clear();
+    last_error_.clear();
+    degraded_ = false;
+    health_reason_.clear();
+    last_time_ = received_rate_ = emitted_rate_ = 0;
+    last_received_ = last_emitted_ = 0;
+  }
+  // What snapshot() took, back again (a replacement that failed after reset()).
+  void restore(const counters_snapshot& s) {
+    received = s.received;
+    emitted = s.emitted;
+    dropped = s.dropped;
+    errors = s.errors;
+    std::lock_guard lock(mutex_);
+    named_ = s.named;
+    gauges_ = s.gauges;
+    last_error_ = s.last_error;
+    degraded_ = s.degraded;
+    health_reason_ = s.health_reason;
+  }
   // Called about once a second to refresh the rates.
   void update_rates(double now) {
     const uint64_t r = received.load(std::memory_order_relaxed), e = emitted.load(std::memory_order_relaxed);

@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 #include <marionette/pose_codec.hpp>
+#include <marionette/stream_json.hpp>
 
 #include <algorithm>
 
@@ -33,6 +34,22 @@ std::shared_ptr<const std::string> hub::skeleton_message(unsigned topics) const 
 void hub::set_skeleton(const mar_skeleton* skeleton) {
   std::lock_guard lock(mutex_);
   skeleton_ = skeleton;
+}
+
+void hub::announce_skeleton(const mar_skeleton* skeleton) {
+  std::vector<std::shared_ptr<session>> everyone;
+  {
+    std::lock_guard lock(mutex_);
+    skeleton_ = skeleton;
+    for (const auto& w : sessions_)
+      if (auto s = w.lock()) everyone.push_back(std::move(s));
+  }
+  for (const auto& s : everyone) s->offer(skeleton_message(s->topics()), false);
+}
+
+nlohmann::json hub::skeleton_json() const {
+  std::lock_guard lock(mutex_);
+  return stream_json::skeleton_message(skeleton_, pipeline_);
 }
 
 void hub::join(const std::shared_ptr<session>& s) {

@@ -58,6 +58,11 @@ class hub {
   void on_message(const mar_message& message);
   // [main-thread] The skeleton to announce (from the synthesizer's extension), before start.
   void set_skeleton(const mar_skeleton* skeleton);
+  // [pipeline-thread] A replaced stage's skeleton (or none): kept and announced to every client,
+  // before the old one is freed.
+  void announce_skeleton(const mar_skeleton* skeleton);
+  // [any-thread] The skeleton message without a connection's topics (GET /api/skeleton).
+  nlohmann::json skeleton_json() const;
 
   // [any-thread] Closes clients whose write is blocked for longer than the stall timeout.
   void sweep(double now);

@@ -25,6 +25,7 @@ add_library(marionette_sensor_core STATIC
   serial_source.cpp
   replay_source.cpp
   gesture_trajectory.cpp
+  calibration_trajectory.cpp
   synthetic_imu.cpp
   simulate.cpp
   plugin.cpp)

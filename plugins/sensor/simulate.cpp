@@ -1,5 +1,6 @@
 #include "sensor/simulate.hpp"
 
+#include "sensor/calibration_trajectory.hpp"
 #include "sensor/gesture_trajectory.hpp"
 #include "sensor/replay_source.hpp"
 #include "sensor/sample_writer.hpp"
@@ -12,10 +13,13 @@
 #include <boost/asio/ip/udp.hpp>
 #include <boost/asio/write.hpp>
 
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <functional>
 #include <optional>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -76,18 +80,118 @@ sample_source recording_source(std::vector<mar_imu_sample> samples, bool loop) {
   };
 }
 
-sample_source script_source(const std::string& name, double rate, bool loop, double duration) {
-  auto trajectory = std::make_shared<gesture_trajectory>(name);
-  auto imu = std::make_shared<synthetic_imu>();
+// A script's motion over one cycle, whichever kind of script it is.
+struct scripted_motion {
+  std::function<motion_state(double)> at;
+  double cycle;
+};
+
+scripted_motion script_motion(const std::string& name) {
+  const auto& gestures = gesture_trajectory::scripts();
+  if (std::find(gestures.begin(), gestures.end(), name) != gestures.end()) {
+    auto trajectory = std::make_shared<gesture_trajectory>(name);
+    return {[trajectory](double t) { return trajectory->at(t); }, trajectory->duration()};
+  }
+  const auto& calibrations = calibration_trajectory::scripts();
+  if (std::find(calibrations.begin(), calibrations.end(), name) != calibrations.end()) {
+    auto trajectory = std::make_shared<calibration_trajectory>(name);
+    return {[trajectory](double t) { return trajectory->at(t); }, trajectory->duration()};
+  }
+  std::string expected;
+  const auto& all = simulate_scripts();
+  for (std::size_t i = 0; i < all.size(); ++i)
+    expected += (i == 0 ? "" : i + 1 == all.size() ? " or " : ", ") + all[i];
+  throw std::invalid_argument("unknown script \"" + name + "\" (expected " + expected + ")");
+}
+
+sample_source script_source(const std::string& name, const synthetic_imu_settings& sensor, double rate,
+                            bool loop, double duration) {
+  const scripted_motion motion = script_motion(name);
+  auto imu = std::make_shared<synthetic_imu>(sensor);
   auto next = std::make_shared<uint64_t>(0);
   const bool endless = loop || duration > 0;
-  const double cycle = trajectory->duration();
   return [=]() -> std::optional<mar_imu_sample> {
     const double t = static_cast<double>(*next) / rate;
-    if (!endless && t >= cycle) return std::nullopt;
+    if (!endless && t >= motion.cycle) return std::nullopt;
     const uint64_t seq = (*next)++;
-    return imu->read(trajectory->at(t), t, seq);
+    return imu->read(motion.at(t), t, seq);
   };
+}
+
+// `count` finite numbers separated by commas (spaces around them allowed).
+std::vector<double> parse_number_list(const std::string& text, std::size_t count, const char* option,
+                                      const char* layout) {
+  const auto malformed = [&] {
+    return std::invalid_argument(std::string(option) + ": expected " + std::to_string(count) +
+                                 " comma-separated numbers " + layout + ", got \"" + text + "\"");
+  };
+  std::vector<double> values;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    std::size_t a = begin, b = end;
+    while (a < b && text[a] == ' ') ++a;
+    while (b > a && text[b - 1] == ' ') --b;
+    if (a + 1 < b && text[a] == '+' && text[a + 1] != '-') ++a;  // from_chars takes no '+'
+    double x = 0.0;
+    const auto [ptr, ec] = std::from_chars(text.data() + a, text.data() + b, x);
+    if (a == b || ec != std::errc() || ptr != text.data() + b || !std::isfinite(x)) throw malformed();
+    values.push_back(x);
+    if (end == text.size()) break;
+    begin = end + 1;
+  }
+  if (values.size() != count) throw malformed();
+  return values;
+}
+
+Eigen::Vector3d parse_vector(const std::string& text, const char* option) {
+  const std::vector<double> v = parse_number_list(text, 3, option, "X,Y,Z");
+  return {v[0], v[1], v[2]};
+}
+
+}  // namespace
+
+const std::vector<std::string>& simulate_scripts() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> all = gesture_trajectory::scripts();
+    for (const std::string& name : calibration_trajectory::scripts()) all.push_back(name);
+    return all;
+  }();
+  return names;
+}
+
+synthetic_imu_settings simulated_sensor(const simulate_options& o) {
+  synthetic_imu_settings s;
+  if (!o.mag_offset.empty()) s.mag_offset = parse_vector(o.mag_offset, "--mag-offset");
+  if (!o.mag_matrix.empty()) {
+    const std::vector<double> m =
+        parse_number_list(o.mag_matrix, 9, "--mag-matrix", "a,b,c,d,e,f,g,h,i (row-major)");
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) s.mag_matrix(i, j) = m[3 * i + j];
+    if (!(std::abs(s.mag_matrix.determinant()) > 1e-9))
+      throw std::invalid_argument("--mag-matrix: the matrix must be invertible, got \"" + o.mag_matrix +
+                                  "\"");
+  }
+  if (!o.accel_offset.empty()) s.accel_bias = parse_vector(o.accel_offset, "--accel-offset");
+  if (!o.accel_scale.empty()) {
+    s.accel_scale = parse_vector(o.accel_scale, "--accel-scale");
+    if (!(s.accel_scale.minCoeff() > 0.0))
+      throw std::invalid_argument("--accel-scale: every scale must be > 0, got \"" + o.accel_scale + "\"");
+  }
+  if (!o.gyro_bias.empty()) s.gyro_bias = parse_vector(o.gyro_bias, "--gyro-bias");
+  return s;
+}
+
+namespace {
+
+// The first distortion option given, for refusing them with a recording.
+const char* distortion_given(const simulate_options& o) {
+  if (!o.mag_offset.empty()) return "--mag-offset";
+  if (!o.mag_matrix.empty()) return "--mag-matrix";
+  if (!o.accel_offset.empty()) return "--accel-offset";
+  if (!o.accel_scale.empty()) return "--accel-scale";
+  if (!o.gyro_bias.empty()) return "--gyro-bias";
+  return nullptr;
 }
 
 }  // namespace
@@ -115,11 +219,13 @@ int run_simulate(const simulate_options& o, std::ostream& out, std::ostream& err
     format = parse_wire_format(o.format);
     host_port::parse(o.connect.empty() ? o.udp : o.connect, o.connect.empty() ? "--udp" : "--connect");
     if (!o.replay.empty()) {
+      if (const char* option = distortion_given(o))
+        throw std::invalid_argument(std::string(option) + " applies to a --script, not to a --replay");
       parser_settings settings;
       settings.max_line = 65536;
       source = recording_source(read_samples(o.replay, "auto", settings), o.loop || o.duration > 0);
     } else {
-      source = script_source(o.script, o.rate, o.loop, o.duration);
+      source = script_source(o.script, simulated_sensor(o), o.rate, o.loop, o.duration);
     }
   } catch (const std::exception& e) {
     err << "simulate: " << e.what() << "\n";

@@ -7,7 +7,12 @@ synthetic_imu::synthetic_imu(const synthetic_imu_settings& settings)
 
 Eigen::Vector3d synthetic_imu::noise(double sigma) {
   if (sigma == 0.0) return Eigen::Vector3d::Zero();
-  return Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_)) * sigma;
+  // One draw per statement: the order of a call's arguments is up to the compiler, and a seed
+  // must give the same readings from g++ and clang++.
+  const double x = normal_(rng_);
+  const double y = normal_(rng_);
+  const double z = normal_(rng_);
+  return Eigen::Vector3d(x, y, z) * sigma;
 }
 
 mar_imu_sample synthetic_imu::read(const motion_state& state, double t, uint64_t seq) {
@@ -17,10 +22,11 @@ mar_imu_sample synthetic_imu::read(const motion_state& state, double t, uint64_t
   // Accelerometer: specific force f = a - g with g = (0, 0, -gravity), so at rest it reads
   // +gravity on the axis that points up.
   const Eigen::Vector3d specific_force = state.acceleration + Eigen::Vector3d(0.0, 0.0, settings_.gravity);
-  const Eigen::Vector3d accel =
-      earth_to_body * specific_force + settings_.accel_bias + noise(settings_.accel_noise);
-  // Magnetometer: the earth's field seen from the sensor.
-  const Eigen::Vector3d mag = earth_to_body * settings_.earth_field + noise(settings_.mag_noise);
+  const Eigen::Vector3d accel = settings_.accel_scale.cwiseProduct(earth_to_body * specific_force) +
+                                settings_.accel_bias + noise(settings_.accel_noise);
+  // Magnetometer: the earth's field seen from the sensor, through soft and hard iron.
+  const Eigen::Vector3d mag = settings_.mag_matrix * (earth_to_body * settings_.earth_field) +
+                              settings_.mag_offset + noise(settings_.mag_noise);
 
   mar_imu_sample s{};
   s.t = t;

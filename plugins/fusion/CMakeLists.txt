@@ -1,5 +1,6 @@
 # The fusion plugin: calibration, low-pass, the complementary filter (paper and robust modes),
-# gravity removal, and the BROAD eval the CLI runs.
+# gravity removal, the BROAD eval the CLI runs, and the calibration procedures (gyro offset at
+# rest).
 add_library(marionette_fusion_core STATIC
   lowpass.cpp
   preprocessing.cpp
@@ -14,7 +15,9 @@ add_library(marionette_fusion_core STATIC
   complementary_stage.cpp
   broad_csv.cpp
   broad_metric.cpp
-  fusion_eval.cpp)
+  fusion_eval.cpp
+  raw_rest_tracker.cpp
+  gyro_bias_calibration.cpp)
 add_library(marionette::fusion_core ALIAS marionette_fusion_core)
 target_include_directories(marionette_fusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(marionette_fusion_core PUBLIC marionette::api nlohmann_json::nlohmann_json fmt::fmt)

@@ -7,3 +7,8 @@ marionette_add_test(marionette_fusion_tests
     complementary_stage_test.cpp
     fusion_eval_test.cpp
   LIBS marionette::fusion_core)
+# The calibration procedures, tested on the distorted synthetic sensor of the sensor plugin.
+marionette_add_test(marionette_fusion_calibration_tests
+  SOURCES
+    gyro_bias_calibration_test.cpp
+  LIBS marionette::fusion_core marionette::sensor_core)

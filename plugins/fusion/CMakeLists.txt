@@ -1,6 +1,6 @@
 # The fusion plugin: calibration, low-pass, the complementary filter (paper and robust modes),
 # gravity removal, the BROAD eval the CLI runs, and the calibration procedures (gyro offset at
-# rest).
+# rest, magnetometer ellipsoid fit).
 add_library(marionette_fusion_core STATIC
   lowpass.cpp
   preprocessing.cpp
@@ -17,10 +17,14 @@ add_library(marionette_fusion_core STATIC
   broad_metric.cpp
   fusion_eval.cpp
   raw_rest_tracker.cpp
-  gyro_bias_calibration.cpp)
+  gyro_bias_calibration.cpp
+  sphere_coverage.cpp
+  ellipsoid_fit.cpp
+  mag_calibration.cpp)
 add_library(marionette::fusion_core ALIAS marionette_fusion_core)
 target_include_directories(marionette_fusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(marionette_fusion_core PUBLIC marionette::api nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(marionette_fusion_core PUBLIC marionette::api nlohmann_json::nlohmann_json fmt::fmt
+  Eigen3::Eigen)
 # The module exports only its entry symbol, not the core's functions.
 set_target_properties(marionette_fusion_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 

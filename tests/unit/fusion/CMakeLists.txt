@@ -10,5 +10,6 @@ marionette_add_test(marionette_fusion_tests
 # The calibration procedures, tested on the distorted synthetic sensor of the sensor plugin.
 marionette_add_test(marionette_fusion_calibration_tests
   SOURCES
+    ellipsoid_fit_test.cpp
     gyro_bias_calibration_test.cpp
   LIBS marionette::fusion_core marionette::sensor_core)

@@ -1,6 +1,6 @@
 # The fusion plugin: calibration, low-pass, the complementary filter (paper and robust modes),
 # gravity removal, the BROAD eval the CLI runs, and the calibration procedures (gyro offset at
-# rest, magnetometer ellipsoid fit).
+# rest, magnetometer ellipsoid fit, six-pose accelerometer).
 add_library(marionette_fusion_core STATIC
   lowpass.cpp
   preprocessing.cpp
@@ -20,7 +20,8 @@ add_library(marionette_fusion_core STATIC
   gyro_bias_calibration.cpp
   sphere_coverage.cpp
   ellipsoid_fit.cpp
-  mag_calibration.cpp)
+  mag_calibration.cpp
+  accel_calibration.cpp)
 add_library(marionette::fusion_core ALIAS marionette_fusion_core)
 target_include_directories(marionette_fusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(marionette_fusion_core PUBLIC marionette::api nlohmann_json::nlohmann_json fmt::fmt

@@ -12,4 +12,5 @@ marionette_add_test(marionette_fusion_calibration_tests
   SOURCES
     ellipsoid_fit_test.cpp
     gyro_bias_calibration_test.cpp
+    accel_calibration_test.cpp
   LIBS marionette::fusion_core marionette::sensor_core)

@@ -13,4 +13,5 @@ marionette_add_test(marionette_fusion_calibration_tests
     ellipsoid_fit_test.cpp
     gyro_bias_calibration_test.cpp
     accel_calibration_test.cpp
+    calibrated_heading_test.cpp
   LIBS marionette::fusion_core marionette::sensor_core)

@@ -303,6 +303,48 @@ paths:
         "409": {$ref: "#/components/responses/Error"}
         "500": {$ref: "#/components/responses/Error"}
         "503": {$ref: "#/components/responses/Error"}
+  /api/sensor:
+    get:
+      operationId: getSensorView
+      tags: [daemon]
+      summary: The live sensor view - rate, drops, norms and checks of a sensor stage's raw samples
+      parameters:
+        - {name: pipeline, in: query, required: false, schema: {type: string}, example: default, description: "pipeline name (default the first)"}
+        - {name: stage, in: query, required: false, schema: {type: string}, example: sensor, description: "a sensor stage's id (default the first)"}
+      responses:
+        "200":
+          description: the report
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/SensorReport"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/Error"}
+        "503": {$ref: "#/components/responses/Error"}
+  /api/serial-ports:
+    get:
+      operationId: listSerialPorts
+      tags: [daemon]
+      summary: The serial devices a sensor may be on (USB serial, Bluetooth serial), with their stable names
+      responses:
+        "200":
+          description: the devices present, sorted by path
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [ports]
+                properties:
+                  ports:
+                    type: array
+                    items:
+                      type: object
+                      required: [path, name, by_id]
+                      properties:
+                        path: {type: string}
+                        name: {type: string}
+                        by_id: {type: string, nullable: true, description: "the /dev/serial/by-id link: the name that survives re-plugging"}
+              example: {"ports": [{"path": "/dev/ttyUSB0", "name": "ttyUSB0", "by_id": "/dev/serial/by-id/usb-FTDI_FT232R_USB_UART_A10K1ABC-if00-port0"}]}
+        "403": {$ref: "#/components/responses/Forbidden"}
   /api/skeleton:
     get:
       operationId: getSkeleton
@@ -384,19 +426,20 @@ paths:
         After the upgrade the server sends a `skeleton` text message (SkeletonMessage, with
         `pipeline` and `topics`), then `pose` frames (PoseMessage; one per sensor sample and on the
         idle timer) and `gesture` events (GestureMessage), plus `motion` (MotionMessage) and `imu`
-        (ImuMessage) when subscribed. With `encoding=binary`, pose frames are binary messages in the
+        (ImuMessage) when subscribed, and once a second `sensor` (SensorMessage: the live sensor
+        view of GET /api/sensor). With `encoding=binary`, pose frames are binary messages in the
         MPOS layout (BinaryPose); every other message stays JSON text. Clients may send
         `{"type": "subscribe", "topics": [...]}` (reply `subscribed`) and `{"type": "ping", "t": T}`
         (reply `pong`); anything else is answered with an `error` message. A slow client keeps
         only the newest pose waiting.
       parameters:
-        - {name: topics, in: query, required: false, schema: {type: string, default: "pose,gesture"}, example: "pose,gesture,motion,imu", description: "comma list of pose, gesture, motion, imu"}
+        - {name: topics, in: query, required: false, schema: {type: string, default: "pose,gesture"}, example: "pose,gesture,motion,imu", description: "comma list of pose, gesture, motion, imu, sensor"}
         - {name: pipeline, in: query, required: false, schema: {type: string}, example: default}
         - {name: encoding, in: query, required: false, schema: {type: string, enum: [json, binary], default: json}, example: json, description: "how pose frames travel"}
         - {name: token, in: query, required: false, schema: {type: string}, description: "server.api_token, for browsers (which cannot set headers on a WebSocket)"}
       responses:
         "101":
-          description: switched to WebSocket; the messages are described by SkeletonMessage, PoseMessage, GestureMessage, MotionMessage, ImuMessage and BinaryPose
+          description: switched to WebSocket; the messages are described by SkeletonMessage, PoseMessage, GestureMessage, MotionMessage, ImuMessage, SensorMessage and BinaryPose
         "400": {$ref: "#/components/responses/Error"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "403": {$ref: "#/components/responses/Forbidden"}
@@ -1139,7 +1182,7 @@ components:
               name: {type: string, description: "VRM humanoid bone name"}
               parent: {type: integer, minimum: -1, description: "index of the parent (-1 for the root)"}
               rest: {type: array, items: {type: number}, minItems: 3, maxItems: 3}
-        topics: {type: array, items: {type: string, enum: [pose, gesture, motion, imu]}, description: "the WebSocket client's subscription (/ws only)"}
+        topics: {type: array, items: {type: string, enum: [pose, gesture, motion, imu, sensor]}, description: "the WebSocket client's subscription (/ws only)"}
         quaternion_order: {type: string, enum: [xyzw]}
         frame: {type: string}
     SkeletonMessage:
@@ -1147,6 +1190,64 @@ components:
       allOf:
         - {$ref: "#/components/schemas/Skeleton"}
         - {required: [pipeline]}
+    SensorReport:
+      type: object
+      description: >-
+        The live sensor view of a sensor stage, from its raw samples: the rate measured, the drops
+        by reason, the norms, and plain checks with what to do. Values not measured yet are null;
+        a check is `unknown` until the samples tell (its message says what to do so they can).
+      required: [pipeline, stage, stage_type, status, dropped, samples, rate, norms, at_rest, checks]
+      properties:
+        pipeline: {type: string}
+        stage: {type: string}
+        stage_type: {type: string}
+        status: {type: string}
+        dropped: {type: object, additionalProperties: {type: integer}, description: "samples the stage dropped, per reason (malformed, not_finite, out_of_range, ...)"}
+        samples: {type: integer}
+        seconds: {type: number, nullable: true, description: "sensor time covered"}
+        rate:
+          type: object
+          properties:
+            hz: {type: number, nullable: true, description: "from the samples' own times, last seconds"}
+            host_hz: {type: number, nullable: true, description: "from their arrival times"}
+            interval_ms:
+              type: object
+              properties:
+                mean: {type: number, nullable: true}
+                p50: {type: number, nullable: true}
+                p99: {type: number, nullable: true}
+                max: {type: number, nullable: true}
+            jitter: {type: number, nullable: true, description: "coefficient of variation of the intervals"}
+            gaps: {type: integer, nullable: true}
+            stale_s: {type: number, nullable: true, description: "since the last sample arrived"}
+        norms:
+          type: object
+          properties:
+            accel_ms2: {type: object, nullable: true}
+            gyro_rads: {type: object, nullable: true}
+            mag_ut: {type: object, nullable: true, description: "null when the sensor has no magnetometer"}
+        at_rest: {type: boolean}
+        rest_s: {type: number, nullable: true}
+        fit: {type: object, description: "the gyro scale and axes fitted against the accelerometer and magnetometer"}
+        checks:
+          type: array
+          items:
+            type: object
+            required: [id, status, message, fix]
+            properties:
+              id: {type: string, enum: [samples, rate, accel_units, gyro_units, axes, mag, temperature]}
+              status: {type: string, enum: [ok, warn, fail, unknown]}
+              message: {type: string}
+              fix: {type: string, description: "what to do; empty when nothing"}
+      example: {"pipeline": "default", "stage": "sensor", "stage_type": "sensor.tcp", "status": "ok", "dropped": {"malformed": 0}, "samples": 1800, "seconds": 18.0, "rate": {"hz": 100.0, "host_hz": 100.0, "interval_ms": {"mean": 10.0, "p50": 10.0, "p99": 10.0, "max": 10.0}, "jitter": 0.0, "gaps": 0, "stale_s": 0.01}, "norms": {"accel_ms2": {"now": 9.8, "mean": 9.79, "at_rest": 9.8}, "gyro_rads": {"now": 0.8, "mean": 0.46, "at_rest": 0.01}, "mag_ut": {"now": 46.5, "mean": 46.6, "min": 45.5, "max": 47.5}}, "at_rest": true, "rest_s": 2.4, "checks": [{"id": "gyro_units", "status": "fail", "message": "gyro in deg/s? values 57x too large (scale 0.0175)", "fix": "convert to rad/s (multiply by 0.0174533), or name the columns gx_dps,gy_dps,gz_dps in the CSV header"}]}
+    SensorMessage:
+      description: the /ws topic sensor, once a second per sensor stage
+      allOf:
+        - {$ref: "#/components/schemas/SensorReport"}
+        - type: object
+          required: [type]
+          properties:
+            type: {type: string, enum: [sensor]}
     StreamMessage:
       description: one message of the stream, as a pose recording holds them
       oneOf:
@@ -1155,6 +1256,7 @@ components:
         - {$ref: "#/components/schemas/GestureMessage"}
         - {$ref: "#/components/schemas/MotionMessage"}
         - {$ref: "#/components/schemas/ImuMessage"}
+        - {$ref: "#/components/schemas/SensorMessage"}
     RecordingTopics:
       type: array
       minItems: 1

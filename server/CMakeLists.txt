@@ -21,6 +21,8 @@ add_library(marionette_server STATIC
   daemon/metrics.cpp
   daemon/rest_bridge.cpp
   daemon/pipeline_editor.cpp
+  daemon/sensor_watch.cpp
+  daemon/serial_ports.cpp
   daemon/own_files.cpp
   daemon/served_openapi.cpp
   daemon/daemon.cpp)
@@ -47,6 +49,7 @@ target_compile_definitions(marionette_server PUBLIC
 target_link_libraries(marionette_server PUBLIC
   marionette::api Boost::headers spdlog::spdlog fmt::fmt nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
 target_link_libraries(marionette_server PRIVATE yaml-cpp)
+target_link_libraries(marionette_server PUBLIC marionette::sensor_check)
 
 add_executable(marionette cli/main.cpp cli/commands.cpp cli/inspect.cpp)
 target_link_libraries(marionette PRIVATE marionette::server CLI11::CLI11)

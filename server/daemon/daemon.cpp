@@ -22,6 +22,8 @@
 #include "daemon/own_files.hpp"
 #include "daemon/pipeline_editor.hpp"
 #include "daemon/rest_bridge.hpp"
+#include "daemon/sensor_watch.hpp"
+#include "daemon/serial_ports.hpp"
 #include "daemon/served_openapi.hpp"
 #include "http/server.hpp"
 #include "pipeline/pipeline.hpp"
@@ -47,6 +49,7 @@ struct daemon_state {
   config::daemon_config cfg;
   registry::registry reg;
   std::vector<std::unique_ptr<ws::hub>> hubs;
+  std::vector<std::unique_ptr<sensor_watch>> watches;  // one per pipeline, fed by its observer
   std::vector<std::unique_ptr<pipeline::pipeline>> pipelines;
   std::map<std::string, std::shared_ptr<rest_queue>> rest_queues;  // by pipeline name
   std::unique_ptr<pipeline_editor> editor;                         // replaces stages of the pipelines
@@ -141,6 +144,10 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
         body["pipelines"] = std::move(names);
         respond(http::json_response(beast_http::status::ok, body));
       });
+  routes.add("GET", "/api/serial-ports", false, "",
+             [](const http::request_context&, http::responder respond) {
+               respond(http::json_response(beast_http::status::ok, list_serial_ports()));
+             });
   routes.add("GET", "/metrics", false, "", [&d](const http::request_context&, http::responder respond) {
     http::response r{beast_http::status::ok, 11};
     r.set(beast_http::field::content_type, "text/plain; version=0.0.4; charset=utf-8");
@@ -259,10 +266,16 @@ int serve(const serve_options& options) {
       auto h = std::make_unique<ws::hub>(p->name(), d.cfg.server.websocket);
       if (auto [slot, ext] = p->find_extension(MARIONETTE_EXT_SKELETON); ext)
         h->set_skeleton(static_cast<const mar_skeleton_extension*>(ext)->skeleton(slot->stage));
+      auto w = std::make_unique<sensor_watch>(*p, *h);
       p->set_observer(
-          [hub = h.get()](const mar_message& m, const pipeline::stage_slot&) { hub->on_message(m); });
+          [hub = h.get(), watch = w.get()](const mar_message& m, const pipeline::stage_slot& source) {
+            watch->on_message(m, source);
+            hub->on_message(m);
+          });
+      p->set_second_hook([watch = w.get()] { watch->each_second(); });
       // A replaced stage that drew the avatar hands its skeleton over before it goes.
-      p->set_replaced_hook([hub = h.get()](const pipeline::stage_slot& slot) {
+      p->set_replaced_hook([hub = h.get(), watch = w.get()](const pipeline::stage_slot& slot) {
+        watch->on_replaced(slot);
         if (!slot.stage->get_extension) return;
         if (const auto* ext = static_cast<const mar_skeleton_extension*>(
                 slot.stage->get_extension(slot.stage, MARIONETTE_EXT_SKELETON)))
@@ -270,6 +283,7 @@ int serve(const serve_options& options) {
       });
       d.pipelines.push_back(std::move(p));
       d.hubs.push_back(std::move(h));
+      d.watches.push_back(std::move(w));
     }
   } catch (const pipeline::startup_error& e) {
     spdlog::error("{}", e.what());
@@ -291,6 +305,15 @@ int serve(const serve_options& options) {
     add_stage_routes(*p, routes, queue);
   }
   add_builtin_routes(d, routes);
+  {
+    std::map<std::string, sensor_watch*> watches;
+    std::map<std::string, pipeline::pipeline*> by_name;
+    for (size_t i = 0; i < d.pipelines.size(); ++i) {
+      watches[d.pipelines[i]->name()] = d.watches[i].get();
+      by_name[d.pipelines[i]->name()] = d.pipelines[i].get();
+    }
+    add_sensor_routes(routes, watches, by_name, d.pipelines.front()->name());
+  }
   try {
     d.openapi = served_openapi_document(d.pipelines);
   } catch (const std::exception& e) {  // the built-in document parses; this is a bug, not bad input

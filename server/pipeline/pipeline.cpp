@@ -339,6 +339,7 @@ void pipeline::schedule_rates() {
     if (ec || !running_) return;
     const double now = monotonic_now();
     for (auto& slot : slots_) slot->counters.update_rates(now);
+    if (each_second_) each_second_();
     schedule_rates();
   });
 }

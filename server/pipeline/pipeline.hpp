@@ -124,6 +124,8 @@ class pipeline {
     params_saver_ = std::move(fn);
   }
   mar_status save_params(stage_slot& slot, const char* patch_json, mar_error* error);
+  // Called on the pipeline thread about once a second (a live view's refresh).
+  void set_second_hook(std::function<void()> fn) { each_second_ = std::move(fn); }
   // Held by readers of the slots' type, params, status and stage off the pipeline thread.
   std::unique_lock<std::mutex> lock_layout() const { return std::unique_lock(layout_mutex_); }
 
@@ -173,6 +175,7 @@ class pipeline {
   observer observer_;
   std::function<void(const stage_slot&)> replaced_;
   std::function<save_result(stage_slot&, const nlohmann::json&)> params_saver_;
+  std::function<void()> each_second_;
   mutable std::mutex layout_mutex_;
   nlohmann::json edges_ = nlohmann::json::array();  // set by wire(), under layout_mutex_
 

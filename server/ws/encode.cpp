@@ -19,8 +19,10 @@ bool parse_topics(std::string_view text, unsigned& topics, std::string& error) {
       topics |= topic_bit(topic::motion);
     else if (name == "imu")
       topics |= topic_bit(topic::imu);
+    else if (name == "sensor")
+      topics |= topic_bit(topic::sensor);
     else if (!name.empty()) {
-      error = fmt::format("unknown topic \"{}\" (known: pose, gesture, motion, imu)", name);
+      error = fmt::format("unknown topic \"{}\" (known: pose, gesture, motion, imu, sensor)", name);
       return false;
     }
     if (comma == std::string_view::npos) break;
@@ -44,6 +46,7 @@ std::string topics_to_string(unsigned topics) {
   add(topic::gesture, "gesture");
   add(topic::motion, "motion");
   add(topic::imu, "imu");
+  add(topic::sensor, "sensor");
   return out;
 }
 
@@ -67,8 +70,10 @@ std::string_view to_string(pose_encoding encoding) {
 std::string encode_skeleton(const mar_skeleton* skeleton, std::string_view pipeline, unsigned topics) {
   nlohmann::json message = stream_json::skeleton_message(skeleton, pipeline);
   nlohmann::json topic_list = nlohmann::json::array();
-  for (const char* name : {"pose", "gesture", "motion", "imu"})
-    if (topics_to_string(topics).find(name) != std::string::npos) topic_list.push_back(name);
+  for (const auto& [t, name] :
+       {std::pair{topic::pose, "pose"}, std::pair{topic::gesture, "gesture"},
+        std::pair{topic::motion, "motion"}, std::pair{topic::imu, "imu"}, std::pair{topic::sensor, "sensor"}})
+    if (topics & topic_bit(t)) topic_list.push_back(name);
   message["topics"] = std::move(topic_list);
   return message.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }

@@ -13,7 +13,8 @@
 namespace marionette::ws {
 
 // Stream topics a client may subscribe to with ?topics=a,b.
-enum class topic : unsigned { pose = 1, gesture = 2, motion = 4, imu = 8 };
+// sensor: the live sensor view (daemon/sensor_watch.hpp), once a second.
+enum class topic : unsigned { pose = 1, gesture = 2, motion = 4, imu = 8, sensor = 16 };
 constexpr unsigned topic_bit(topic t) { return static_cast<unsigned>(t); }
 constexpr unsigned default_topics = topic_bit(topic::pose) | topic_bit(topic::gesture);
 // Parses "pose,gesture"; returns false (and sets error) for an unknown name.

@@ -52,6 +52,17 @@ nlohmann::json hub::skeleton_json() const {
   return stream_json::skeleton_message(skeleton_, pipeline_);
 }
 
+bool hub::wanted(topic t) const {
+  std::lock_guard lock(mutex_);
+  for (const auto& w : sessions_)
+    if (auto s = w.lock(); s && (s->topics() & topic_bit(t))) return true;
+  return false;
+}
+
+void hub::publish(topic t, std::string text) {
+  broadcast(t, std::make_shared<const std::string>(std::move(text)), false);
+}
+
 void hub::join(const std::shared_ptr<session>& s) {
   std::shared_ptr<const std::string> hello;
   {

@@ -61,6 +61,9 @@ class hub {
   // [pipeline-thread] A replaced stage's skeleton (or none): kept and announced to every client,
   // before the old one is freed.
   void announce_skeleton(const mar_skeleton* skeleton);
+  // [any-thread] Whether a client listens to topic t, and a message for those who do.
+  bool wanted(topic t) const;
+  void publish(topic t, std::string text);
   // [any-thread] The skeleton message without a connection's topics (GET /api/skeleton).
   nlohmann::json skeleton_json() const;
 

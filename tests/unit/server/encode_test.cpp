@@ -131,8 +131,10 @@ TEST(Topics, ParseKnownNamesAndRefuseOthers) {
   ASSERT_TRUE(parse_topics("pose,motion", t, error));
   EXPECT_EQ(t, topic_bit(topic::pose) | topic_bit(topic::motion));
   EXPECT_EQ(topics_to_string(t), "pose,motion");
+  ASSERT_TRUE(parse_topics("sensor,imu", t, error));
+  EXPECT_EQ(topics_to_string(t), "imu,sensor");
   EXPECT_FALSE(parse_topics("pose,video", t, error));
-  EXPECT_EQ(error, "unknown topic \"video\" (known: pose, gesture, motion, imu)");
+  EXPECT_EQ(error, "unknown topic \"video\" (known: pose, gesture, motion, imu, sensor)");
   EXPECT_FALSE(parse_topics("", t, error));
   EXPECT_EQ(error, "no topic given");
 }

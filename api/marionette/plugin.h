@@ -11,7 +11,10 @@
  * end of structs that carry struct_size, so an older plugin keeps working with a newer host.
  *
  * Threads, as tagged on every function below:
- *   [main-thread]     the daemon's control thread: start-up, shutdown, registry.
+ *   [main-thread]     the daemon's control thread: start-up, shutdown, registry, and the
+ *                     runtime edits that replace a stage (PUT /api/pipeline/stages/{id}): the
+ *                     successor is created and started while the pipeline runs, and the
+ *                     replaced stage is stopped and destroyed after it was swapped out.
  *   [pipeline-thread] the one executor of a pipeline; all messages, ticks and REST handlers of
  *                     the stages of that pipeline run on it, one at a time, so stage code needs
  *                     no locks for its own state.

@@ -254,6 +254,20 @@ await call('POST /api/pose/reset', { body: bodyExample('POST /api/pose/reset'), 
 await call('POST /api/pose/reset', { body: { mode: 'full' }, expect: 200 });
 await call('POST /api/pose/reset', { body: { mode: 'sideways' }, expect: 422 });
 
+// 4c. Runtime pipeline edits: the demo's replay becomes sensor.tcp (on a free port) and back.
+const tcpSensor = { stage: 'sensor.tcp', params: { listen: '127.0.0.1:0', format: 'csv' } };
+await call('PUT /api/pipeline/stages/{id}', { params: { id: 'sensor' }, body: tcpSensor, expect: 200 });
+await call('GET /api/pipeline/overlay', { expect: 200 });
+await call('PUT /api/pipeline/stages/{id}', { params: { id: 'sensor' }, body: { ...tcpSensor, params: { format: 'cvs' } }, expect: 422 });
+await call('PUT /api/pipeline/stages/{id}', { params: { id: 'sensor' }, body: { stage: 'fusion.complementary', params: {} }, expect: 409 });
+await call('PUT /api/pipeline/stages/{id}', { params: { id: 'nope' }, body: tcpSensor, expect: 404 });
+await call('DELETE /api/pipeline/stages/{id}/overlay', { params: { id: 'sensor' }, expect: 200 });
+await call('DELETE /api/pipeline/stages/{id}/overlay', { params: { id: 'sensor' }, expect: 404 });
+await call('PUT /api/pipeline/stages/{id}', { params: { id: 'sensor' }, body: tcpSensor, expect: 200 });
+await call('DELETE /api/pipeline/overlay', { expect: 200 });
+await call('DELETE /api/pipeline/overlay', { query: { pipeline: 'nope' }, expect: 404 });
+await call('GET /api/sensor', { query: { pipeline: 'nope' }, expect: 404 });
+
 // 5. Clips: a bundled clip's own BVH export uploaded under the document's example name.
 const bvh = await call('GET /api/clips/{name}', { params: { name: 'walk' }, query: { format: 'bvh' }, expect: 200 });
 const text = { 'Content-Type': 'text/plain' };
@@ -307,6 +321,15 @@ if ((await names()) !== before) fail('templates, mappings and clips', `changed: 
 const unreachable = { // and why
   'POST /api/templates 500': 'a write that fails (a full disk)',
   'POST /api/pose/reset 409': 'a reset before the first motion sample (the demo streams from the start)',
+  'PUT /api/pipeline/stages/{id} 500': 'an overlay write that fails (a full disk)',
+  'PUT /api/pipeline/stages/{id} 503': 'more edits waiting than the editor takes',
+  'DELETE /api/pipeline/stages/{id}/overlay 409': 'the config file\'s stage that cannot start again',
+  'DELETE /api/pipeline/stages/{id}/overlay 500': 'an overlay write that fails',
+  'DELETE /api/pipeline/stages/{id}/overlay 503': 'more edits waiting than the editor takes',
+  'DELETE /api/pipeline/overlay 409': 'the config file\'s stage that cannot start again',
+  'DELETE /api/pipeline/overlay 500': 'an overlay write that fails',
+  'DELETE /api/pipeline/overlay 503': 'more edits waiting than the editor takes',
+  'GET /api/sensor 503': 'a pipeline that is not running',
 };
 const documented = operations.flatMap((o) => Object.keys(o.op.responses).map((s) => `${o.key} ${s}`));
 for (const k of documented.filter((k) => !aimed.has(k) && !unreachable[k])) fail(k, 'no request checks this documented response');

@@ -67,6 +67,14 @@ export class stream_connection {
     this.open();
   }
 
+  // Changes the topics: at once on the open connection (a subscribe message, which replaces the
+  // list) and in the address of every later one.
+  set_topics(topics) {
+    if (topics.join(',') === this.topics_.join(',')) return;
+    this.topics_ = topics;
+    this.send({ type: 'subscribe', topics });
+  }
+
   send(message) {
     if (this.socket_ && this.socket_.readyState === WebSocket.OPEN) this.socket_.send(JSON.stringify(message));
   }

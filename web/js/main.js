@@ -12,6 +12,8 @@ import { motion_plots } from './plots.js';
 import { gesture_panel } from './gesture_panel.js';
 import { authoring } from './authoring.js';
 import { seed_demo } from './demo_seed.js';
+import { sensor_panel } from './sensor_panel.js';
+import { calibration_panel } from './calibration_panel.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -30,6 +32,9 @@ const state = {
   avatar: 'built-in', // or 'vrm:<file name>' once the user loaded their own
   vrm_bones: 0,      // how many of the skeleton's bones the loaded VRM has
   preview: null,     // {clip, t, duration} while a clip plays in place of the live poses
+  sensor: null,      // the latest sensor report (Connect tab, while shown)
+  imu: 0,            // raw samples received (topic imu, while the Connect tab is shown)
+  calibration: null, // the latest GET /api/calibration (Connect tab, while shown)
   // Local rotation [x, y, z, w] of a bone of the built-in avatar ('built-in') or of the loaded
   // VRM's own (raw) bone ('vrm'), for tests and scripts.
   bone_rotation: (name, which = 'built-in') => {
@@ -88,6 +93,13 @@ const plots = new motion_plots($('plot-accel'), $('plot-gyro'));
 const gestures = new gesture_panel($('gesture-log'), $('candidates'), $('last-gesture'));
 const previewer = new clip_preview();
 const author = new authoring({ preview: (name) => preview_clip(name) });
+// The Connect tab: its panels want the topics imu and sensor only while it is shown.
+const own_topics = ['pose', 'gesture', 'motion'];
+const sensor = new sensor_panel({
+  set_topics: (extra) => connection.set_topics([...own_topics, ...extra]),
+  on_changed: () => refresh_pipeline(),
+});
+const calibration = new calibration_panel();
 
 // Plays a clip on the avatar until stopped; the live poses keep arriving underneath.
 async function preview_clip(name) {
@@ -136,7 +148,16 @@ function on_message(m) {
     case 'gesture':
       on_gesture(m);
       break;
+    case 'imu':
+      state.imu += 1;
+      sensor.on_imu(m);
+      break;
+    case 'sensor':
+      sensor.on_report(m);
+      break;
     case 'error':
+      // an older daemon without the topic `sensor`: the Connect tab polls for its reports instead
+      if (m.error === 'invalid topics' && /sensor/.test(String(m.detail))) { sensor.topic_refused(); break; }
       show_error('stream', `${m.error}${m.detail ? ': ' + m.detail : ''}`);
       break;
     default:
@@ -173,7 +194,7 @@ async function explain_refusal(badge, retry_s) {
     : `refused: the daemon needs its API token (Connect tab); retrying in ${retry_s} s`;
 }
 
-const connection = new stream_connection({ topics: ['pose', 'gesture', 'motion'], on_message, on_state });
+const connection = new stream_connection({ topics: own_topics, on_message, on_state });
 
 // --- tabs and toggles ------------------------------------------------------------------------
 for (const tab of document.querySelectorAll('#tabs button')) {
@@ -183,6 +204,8 @@ for (const tab of document.querySelectorAll('#tabs button')) {
       t.setAttribute('aria-selected', String(t === tab));
     }
     for (const s of document.querySelectorAll('.tab')) s.classList.toggle('active', s.id === `tab-${tab.dataset.tab}`);
+    sensor.set_visible(tab.dataset.tab === 'connect');
+    calibration.set_visible(tab.dataset.tab === 'connect');
   });
 }
 $('plots-on').addEventListener('change', () => {
@@ -244,7 +267,7 @@ async function refresh_pipeline() {
 async function refresh_all() {
   await refresh_pipeline();
   await author.init_done;
-  await Promise.all([author.refresh_templates(), author.refresh_mappings(), author.refresh_clips()]);
+  await Promise.all([author.refresh_templates(), author.refresh_mappings(), author.refresh_clips(), sensor.refresh()]);
 }
 
 // --- animation loop --------------------------------------------------------------------------
@@ -267,6 +290,8 @@ function animate(now) {
   renderer.render(scene, camera);
   const t1 = performance.now();
   if ($('plots-on').checked) plots.draw();
+  sensor.draw();
+  calibration.draw(now);
   state.render_ms = 0.9 * state.render_ms + 0.1 * (t1 - t0);
   state.plot_ms = 0.9 * state.plot_ms + 0.1 * (performance.now() - t1);
   state.rendered += 1;
@@ -289,6 +314,7 @@ async function start() {
   // request): waiting for the pipeline first left a window in which Save submitted the mapping
   // form natively and reloaded the page.
   author.init_done = author.init();
-  await Promise.all([refresh_pipeline(), author.init_done]);
+  calibration.init();
+  await Promise.all([refresh_pipeline(), author.init_done, sensor.init()]);
 }
 start();

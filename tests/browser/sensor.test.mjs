@@ -101,10 +101,10 @@ const open_connect_tab = async () => {
   await page.waitForFunction(() => document.getElementById('sensor-summary').dataset.stage, null, { timeout: 10000 });
 };
 
-// Back to the demo whatever a test left: no overlay, no gyro calibration.
+// Back to the demo whatever a test left: no overlay on the sensor, nor on the fusion stage (where
+// a calibration is kept).
 async function restore() {
-  await fetch(`${base}/api/pipeline/stages/sensor/overlay`, { method: 'DELETE' });
-  await fetch(`${base}/api/calibration/gyro`, { method: 'DELETE' }).catch(() => {});
+  for (const id of ['sensor', 'fusion']) await fetch(`${base}/api/pipeline/stages/${id}/overlay`, { method: 'DELETE' });
 }
 
 before(async () => {

@@ -121,6 +121,7 @@ export class calibration_panel {
     this.timer_ = null;
     this.data = null;        // the latest GET /api/calibration
     this.results_ = {};      // kind -> the latest result this page got from stop
+    this.was_running_ = null; // the kind that ran at the last look
     this.sphere_ = new coverage_sphere($('cal-sphere'));
   }
 
@@ -196,7 +197,16 @@ export class calibration_panel {
     if (!this.running) $('cal-controls').prepend(stop);
     stop.disabled = !this.running;
     stop.textContent = this.running && p.kind === 'mag' ? 'Finish now (fit what it has)' : 'Stop';
-    if (this.running) $('cal-state').textContent = `${names[p.kind]} calibration ${state_words[p.state] || p.state}`;
+    if (this.running) {
+      $('cal-state').textContent = `${names[p.kind]} calibration ${state_words[p.state] || p.state}`;
+      this.was_running_ = p.kind;
+    } else if (this.was_running_) {
+      // finished by itself (or elsewhere): say how
+      const kind = this.was_running_, r = last[kind];
+      this.was_running_ = null;
+      $('cal-state').textContent = !r ? `${names[kind]} calibration ended`
+        : r.ok && r.applied ? `${names[kind]} calibration finished and applied` : `${names[kind]} calibration finished, not applied`;
+    }
     window.marionette.calibration = this.data;
   }
 
@@ -205,15 +215,18 @@ export class calibration_panel {
     box.hidden = !p;
     if (!p) return;
     const stop = $('cal-stop');
+    // The magnetometer's bar is the sphere's coverage; its progress is the coverage over what a
+    // fit needs (1: Finish now would fit).
+    const mag = Number.isFinite(p.coverage);
     const bar = document.createElement('progress');
     bar.max = 1;
-    bar.value = Number.isFinite(p.progress) ? p.progress : 0;
+    bar.value = mag ? p.coverage : Number.isFinite(p.progress) ? p.progress : 0;
     bar.setAttribute('aria-label', `${names[p.kind]} calibration progress`);
     const line = document.createElement('span');
     line.className = 'cal-message';
-    const pct = Number.isFinite(p.progress) ? ` ${Math.round(p.progress * 100)} %` : '';
-    const coverage = Number.isFinite(p.coverage) ? `, coverage ${Math.round(p.coverage * 100)} %` : '';
-    line.textContent = `${state_words[p.state] || p.state}${pct}${coverage}${p.message ? `: ${p.message}` : ''}`;
+    let numbers = Number.isFinite(p.progress) ? ` ${Math.round(p.progress * 100)} %` : '';
+    if (mag) numbers = `, coverage ${Math.round(p.coverage * 100)} %` + (p.progress >= 1 ? ' (enough to fit)' : Number.isFinite(p.progress) ? ` (${Math.round(p.progress * 100)} % of what a fit needs)` : '');
+    line.textContent = `${state_words[p.state] || p.state}${numbers}${p.message ? `: ${p.message}` : ''}`;
     box.replaceChildren(bar, ' ', line);
     // the stop button goes with the procedure that runs
     if (running_states.includes(p.state)) box.append(stop);
@@ -286,6 +299,7 @@ export class calibration_panel {
   async stop_() {
     try {
       const r = await api('POST', '/api/calibration/stop', {});
+      this.was_running_ = null;  // the answer says how it ended
       if (r && r.result) {
         this.results_[r.result.kind] = r.result;
         $('cal-state').textContent = `${names[r.result.kind] || r.result.kind} calibration finished`;

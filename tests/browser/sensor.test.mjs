@@ -175,9 +175,9 @@ test('the form switches the demo to sensor.tcp, shows what arrives, refuses a ba
   assert.equal(stage.sources.file.stage, 'sensor.replay');
   // the page shows the new stage and where each value comes from
   await page.waitForSelector('#sensor-summary[data-stage="sensor.tcp"][data-source="overlay"]', { timeout: 10000 });
-  assert.match(await page.textContent('#sensor-summary'), /^Now: sensor\.tcp ok edited here on .* UTC; the config file has sensor\.replay\.$/);
+  assert.match(await page.textContent('#sensor-summary'), /^Now: sensor\.tcp ok edited at runtime on .* UTC; the config file has sensor\.replay\.$/);
   assert.equal(await page.textContent('#sensor-params tr[data-param="listen"] td:nth-child(2)'), address);
-  assert.equal(await page.textContent('#sensor-params tr[data-param="listen"] td:nth-child(3)'), 'edited here');
+  assert.equal(await page.textContent('#sensor-params tr[data-param="listen"] td:nth-child(3)'), 'edited at runtime');
   assert.equal(await page.textContent('#sensor-params tr[data-param="timeout_s"] td:nth-child(3)'), 'default');
 
   const sensor = new still_sensor(port, { hz: 100 });

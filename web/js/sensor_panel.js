@@ -36,7 +36,7 @@ const labels = {
 };
 // What a new form of each kind holds before the user types (the examples' ports).
 const suggested = { 'sensor.tcp': { listen: '0.0.0.0:9000' }, 'sensor.udp': { listen: '0.0.0.0:9001' } };
-const source_words = { file: 'config file', overlay: 'edited here', default: 'default' };
+const source_words = { file: 'config file', overlay: 'edited at runtime', default: 'default' };
 const check_names = {
   samples: 'Samples arrive', rate: 'Steady rate', accel_units: 'Accelerometer in m/s²', gyro_units: 'Gyroscope in rad/s',
   axes: 'Gyro axes match the accelerometer\'s', mag: 'Magnetometer', temperature: 'Temperature',
@@ -118,7 +118,6 @@ export class sensor_panel {
     this.watchdog_ = null;
     this.plots = new imu_plots($('plot-imu-gyro'), $('plot-imu-accel'), $('plot-imu-mag'));
     this.report = null;          // the latest sensor report
-    this.imu_messages = 0;
   }
 
   async init() {
@@ -184,7 +183,7 @@ export class sensor_panel {
     if (src && src.source === 'overlay') {
       const when = src.changed ? ` on ${src.changed.replace('T', ' ').replace('Z', ' UTC')}` : '';
       const file = src.file ? `${src.file.stage}` : 'another stage';
-      summary.append(`edited here${when}; the config file has ${file}.`);
+      summary.append(`edited at runtime${when}; the config file has ${file}.`);
     } else {
       summary.append('from the config file.');
     }
@@ -513,7 +512,6 @@ export class sensor_panel {
   }
 
   on_imu(m) {
-    this.imu_messages += 1;
     this.plots.add_imu(m);
   }
 
@@ -523,6 +521,7 @@ export class sensor_panel {
 
   on_report(r) {
     if (!r || typeof r !== 'object') return;
+    if (this.stage_ && r.stage && r.stage !== this.stage_.id) return;  // another sensor stage of the pipeline
     this.report = r;
     window.marionette.sensor = r;
     this.last_report_ms_ = performance.now();

@@ -28,6 +28,8 @@ security:
 tags:
   - name: daemon
     description: served by the daemon itself, whatever its pipeline
+  - name: fusion
+    description: served by fusion.complementary
   - name: recognizer
     description: served by recognizer.dtw
   - name: synthesizer
@@ -452,6 +454,119 @@ paths:
             application/json:
               schema: {$ref: "#/components/schemas/Error"}
               example: {"error": "WebSocket upgrade required", "detail": "/ws is a WebSocket: connect with a WebSocket client (Upgrade: websocket)"}
+  /api/calibration:
+    get:
+      operationId: getCalibration
+      tags: [fusion]
+      summary: The calibration procedure running, the last result of each, and the calibration in use
+      responses:
+        "200":
+          description: the state of the calibrations
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [procedure, last, calibration]
+                properties:
+                  procedure: {$ref: "#/components/schemas/CalibrationProcedure"}
+                  last:
+                    type: object
+                    required: [gyro, mag, accel]
+                    properties:
+                      gyro: {$ref: "#/components/schemas/CalibrationResult"}
+                      mag: {$ref: "#/components/schemas/CalibrationResult"}
+                      accel: {$ref: "#/components/schemas/CalibrationResult"}
+                  calibration: {type: object, description: "the fusion stage's params.calibration as it runs"}
+              example: {"procedure": null, "last": {"gyro": null, "mag": {"kind": "mag", "ok": true, "reason": "", "applied": true, "calibration": {"mag_offset": [12.0, -30.0, 8.0], "mag_matrix": [[0.91, -0.05, 0.0], [-0.05, 1.11, -0.02], [0.0, -0.02, 1.0]]}, "quality": {"field_ut": 46.3, "residual": 0.0072, "coverage": 0.94, "axis_ratio": 1.26, "samples": 1344, "ellipsoid": true}}, "accel": null}, "calibration": {"gyro_offset": [0, 0, 0], "mag_offset": [12.0, -30.0, 8.0]}}
+        "403": {$ref: "#/components/responses/Forbidden"}
+  /api/calibration/stop:
+    post:
+      operationId: stopCalibration
+      tags: [fusion]
+      summary: Finish the running procedure now (the magnetometer's fits what it has; the others are cancelled)
+      responses:
+        "200":
+          description: the result (applied when it succeeded), or the procedure cancelled
+          content:
+            application/json:
+              schema:
+                oneOf:
+                  - type: object
+                    required: [result]
+                    properties:
+                      result: {$ref: "#/components/schemas/CalibrationResult"}
+                  - type: object
+                    required: [cancelled]
+                    properties:
+                      cancelled: {type: string, enum: [gyro, mag, accel]}
+              example: {"cancelled": "accel"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "409": {$ref: "#/components/responses/Error"}
+  /api/calibration/{kind}:
+    post:
+      operationId: startCalibration
+      tags: [fusion]
+      summary: Start a calibration procedure on the live raw samples
+      description: >-
+        gyro: hold the sensor still; the offset is the mean over `seconds` of continuous rest
+        (motion starts the count again), referred to the sensor's temperature when it sends one.
+        mag: turn the sensor slowly through every orientation; the ellipsoid fit runs when 90 % of
+        the sphere's bins hold a reading (or at POST /api/calibration/stop), and is refused with the
+        reason when the coverage, the residual or the field strength is poor. accel: hold the
+        sensor still with each face down in turn (six poses). A result that succeeds is applied at
+        once, without losing the orientation, and kept in the runtime overlay.
+      parameters:
+        - {name: kind, in: path, required: true, schema: {type: string, enum: [gyro, mag, accel]}, example: gyro}
+      requestBody:
+        required: false
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              properties:
+                seconds: {type: number, minimum: 0.5, maximum: 60, default: 3, description: "gyro only: still time to average"}
+            example: {"seconds": 3}
+      responses:
+        "202":
+          description: started
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [procedure]
+                properties:
+                  procedure: {$ref: "#/components/schemas/CalibrationProcedure"}
+              example: {"procedure": {"kind": "gyro", "state": "waiting_for_rest", "progress": 0, "message": "hold the sensor still"}}
+        "400": {$ref: "#/components/responses/BadJson"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/Error"}
+        "409": {$ref: "#/components/responses/Error"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "422": {$ref: "#/components/responses/Error"}
+    delete:
+      operationId: resetCalibration
+      tags: [fusion]
+      summary: That part of the calibration back to none (zero offsets, identity matrix), kept in the overlay
+      parameters:
+        - {name: kind, in: path, required: true, schema: {type: string, enum: [gyro, mag, accel]}, example: mag}
+      responses:
+        "200":
+          description: the calibration now in use
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [calibration]
+                properties:
+                  calibration: {type: object}
+              example: {"calibration": {"mag_offset": [0, 0, 0], "mag_matrix": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "403": {$ref: "#/components/responses/Forbidden"}
+        "404": {$ref: "#/components/responses/Error"}
+        "500": {$ref: "#/components/responses/Error"}
   /api/templates:
     get:
       operationId: listTemplates
@@ -1114,6 +1229,32 @@ components:
             params: {type: object}
         params: {type: object, description: "the effective params' tree, each leaf file, overlay or default"}
       example: {"source": "overlay", "changed": "2026-12-22T10:00:00Z", "file": {"stage": "sensor.replay", "params": {"file": "../data/demo/digits-replay.csv", "loop": true}}, "params": {"listen": "overlay", "format": "overlay", "timeout_s": "default"}}
+    CalibrationProcedure:
+      type: object
+      nullable: true
+      description: the procedure running (null when none)
+      required: [kind, state, progress, message]
+      properties:
+        kind: {type: string, enum: [gyro, mag, accel]}
+        state: {type: string, enum: [waiting_for_rest, collecting, done, failed]}
+        progress: {type: number, minimum: 0, maximum: 1}
+        message: {type: string, description: "what the user should do"}
+        coverage: {type: number, description: "mag: fraction of the sphere's bins holding a reading"}
+        bins: {type: array, items: {type: integer}, description: "mag: readings per bin"}
+        bin_directions: {type: array, items: {type: array, items: {type: number}, minItems: 3, maxItems: 3}, description: "mag: unit vector of each bin's middle"}
+        samples: {type: integer, description: "mag: readings kept"}
+        poses: {type: object, additionalProperties: {type: boolean}, description: "accel: +x, -x, +y, -y, +z, -z captured"}
+    CalibrationResult:
+      type: object
+      nullable: true
+      required: [kind, ok, reason, applied, quality]
+      properties:
+        kind: {type: string, enum: [gyro, mag, accel]}
+        ok: {type: boolean}
+        reason: {type: string, description: "why it was refused or not applied; empty when ok"}
+        applied: {type: boolean, description: "put into the fusion stage's calibration and kept"}
+        calibration: {type: object, description: "the params.calibration fields it set (only when ok)"}
+        quality: {type: object, description: "gyro: noise_sd, temperature_c, seconds, samples, restarts; mag: field_ut, residual, coverage, axis_ratio, samples, ellipsoid; accel: residual, gravity, missing, poses"}
     Error:
       type: object
       required: [error, detail]

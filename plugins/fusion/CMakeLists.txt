@@ -21,7 +21,8 @@ add_library(marionette_fusion_core STATIC
   sphere_coverage.cpp
   ellipsoid_fit.cpp
   mag_calibration.cpp
-  accel_calibration.cpp)
+  accel_calibration.cpp
+  calibration_session.cpp)
 add_library(marionette::fusion_core ALIAS marionette_fusion_core)
 target_include_directories(marionette_fusion_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(marionette_fusion_core PUBLIC marionette::api nlohmann_json::nlohmann_json fmt::fmt

@@ -46,8 +46,9 @@ size_t describe_thunk(const mar_stage* stage, char* buffer, size_t size) {
 }  // namespace
 
 complementary_stage::complementary_stage(sdk::host_ref host, const nlohmann::json& params)
-    : stage(host), engine_(settings_from(params)) {
+    : stage(host), params_(params), engine_(settings_from(params)) {
   state_ext_.describe = &describe_thunk;
+  add_routes();
   host.declare("dropped", {"non_finite", "out_of_range", "time_not_increasing"});
   host.declare("time_restarts");
   host.declare("discontinuities");
@@ -124,6 +125,9 @@ mar_status complementary_stage::process(const mar_message& message) {
   }
   last_t_ = in.t;
   have_t_ = true;
+  if (calibration_.running())
+    if (auto result = calibration_.add(in))
+      finished(*parse_calibration_kind((*result)["kind"].get<std::string>()), *result);
   mar_motion_sample out{};
   engine_.process(in, out);
   if (discontinuity) out.flags |= MAR_MOTION_DISCONTINUITY;
@@ -135,6 +139,99 @@ mar_status complementary_stage::process(const mar_message& message) {
 }
 
 void complementary_stage::stop() { save_bias(); }
+
+std::optional<std::string> complementary_stage::apply_calibration(const nlohmann::json& values) {
+  const nlohmann::json patch = {{"calibration", values}};
+  nlohmann::json next = params_;
+  next.merge_patch(patch);
+  fusion_settings settings;
+  try {
+    settings = parse_fusion_params(next);
+  } catch (const params_error& e) {
+    return e.what();
+  }
+  try {
+    host().save_params(patch);
+  } catch (const sdk::error& e) {
+    return e.what();
+  }
+  params_ = std::move(next);
+  engine_.set_preprocess(settings.preprocess);
+  return std::nullopt;
+}
+
+void complementary_stage::finished(calibration_kind kind, const nlohmann::json& result) {
+  if (!result.value("ok", false) || !result.contains("calibration")) {
+    host().info(fmt::format("{} calibration refused: {}", to_string(kind), result.value("reason", "")));
+    return;
+  }
+  if (auto why = apply_calibration(result["calibration"])) {
+    calibration_.set_applied(kind, false, "not applied: " + *why);
+    host().warn(fmt::format("{} calibration not applied: {}", to_string(kind), *why));
+    return;
+  }
+  // The offset now removes what the filter's own bias estimate had learned.
+  if (kind == calibration_kind::gyro) engine_.restore_gyro_bias({0, 0, 0}, engine_.gyro_bias_sigma());
+  calibration_.set_applied(kind, true);
+  host().info(fmt::format("{} calibration applied and saved", to_string(kind)));
+}
+
+nlohmann::json complementary_stage::calibration_json() const {
+  return {{"procedure", calibration_.procedure_json()},
+          {"last", calibration_.last_json()},
+          {"calibration", params_.value("calibration", nlohmann::json::object())}};
+}
+
+void complementary_stage::add_routes() {
+  using sdk::http_error;
+  using sdk::http_request;
+  using sdk::http_response;
+  sdk::rest_service& r = rest();
+  r.add("GET", "/api/calibration", false,
+        [this](const http_request&) { return http_response::json(calibration_json()); });
+  // Before /api/calibration/{kind}, which would match "stop" too.
+  r.add("POST", "/api/calibration/stop", true, [this](const http_request&) {
+    auto result = calibration_.stop();
+    if (!result) throw http_error(409, "no calibration running");
+    if (result->contains("cancelled")) return http_response::json(*result);
+    const auto kind = *parse_calibration_kind((*result)["kind"].get<std::string>());
+    finished(kind, *result);
+    return http_response::json({{"result", calibration_.last_json()[to_string(kind)]}});
+  });
+  r.add("POST", "/api/calibration/{kind}", true, [this](const http_request& q) {
+    const auto kind = parse_calibration_kind(q.param("kind"));
+    if (!kind) throw http_error(404, "no such calibration", "gyro, mag or accel");
+    const nlohmann::json options = q.body.empty() ? nlohmann::json::object() : q.json_object();
+    try {
+      if (!calibration_.start(*kind, options))
+        throw http_error(409, "a calibration is running",
+                         std::string(calibration_.procedure_json()["kind"].get<std::string>()));
+    } catch (const std::invalid_argument& e) {
+      throw http_error(422, "invalid options", e.what());
+    }
+    return http_response::json({{"procedure", calibration_.procedure_json()}}, 202);
+  });
+  r.add("DELETE", "/api/calibration/{kind}", true, [this](const http_request& q) {
+    const auto kind = parse_calibration_kind(q.param("kind"));
+    if (!kind) throw http_error(404, "no such calibration", "gyro, mag or accel");
+    const nlohmann::json zero = {0.0, 0.0, 0.0};
+    const nlohmann::json identity = {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}};
+    nlohmann::json values;
+    switch (*kind) {
+      case calibration_kind::gyro:
+        values = {{"gyro_offset", zero}, {"gyro_temperature_coeff", zero}};
+        break;
+      case calibration_kind::mag:
+        values = {{"mag_offset", zero}, {"mag_matrix", identity}};
+        break;
+      case calibration_kind::accel:
+        values = {{"accel_offset", zero}, {"accel_matrix", identity}};
+        break;
+    }
+    if (auto why = apply_calibration(values)) throw http_error(500, "calibration not saved", *why);
+    return http_response::json({{"calibration", params_["calibration"]}});
+  });
+}
 
 const void* complementary_stage::extension(std::string_view id) const {
   return id == MARIONETTE_EXT_STATE ? &state_ext_ : nullptr;

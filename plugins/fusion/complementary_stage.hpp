@@ -1,14 +1,18 @@
 // The fusion.complementary stage: takes each MAR_MSG_IMU sample through the fusion engine and
 // emits one MAR_MSG_MOTION. In robust mode the gyro bias is saved under the stage's data dir
-// (when a rest ends and at stop) and restored at creation. Offers marionette.state/1.
+// (when a rest ends and at stop) and restored at creation. Offers marionette.state/1, and the
+// calibration procedures over REST (/api/calibration): a finished one is applied at once, without
+// losing the orientation, and kept with the host's save_params in the runtime overlay.
 // [pipeline-thread] for messages; no locks needed (the host runs one message at a time).
 #pragma once
 
 #include <marionette/sdk.hpp>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
+#include "calibration_session.hpp"
 #include "fusion_engine.hpp"
 
 namespace marionette::fusion {
@@ -43,8 +47,17 @@ class complementary_stage final : public sdk::stage {
 
  private:
   void load_bias();
+  void add_routes();
+  // Puts a calibration's values into params.calibration: saved by the host, then used from the
+  // next sample on. The reason when it could not be (nothing changed then).
+  std::optional<std::string> apply_calibration(const nlohmann::json& values);
+  // A finished procedure's result: applied when it succeeded.
+  void finished(calibration_kind kind, const nlohmann::json& result);
+  nlohmann::json calibration_json() const;
 
+  nlohmann::json params_;  // as created, with the calibrations applied since
   fusion_engine engine_;
+  calibration_session calibration_;
   std::filesystem::path bias_file_;
   double last_t_ = 0.0;
   bool have_t_ = false, was_at_rest_ = false, restored_ = false;

@@ -33,6 +33,12 @@ class fusion_engine {
   const paper_filter* paper() const { return paper_.get(); }
   uint64_t samples() const { return samples_; }
   void reset();
+  // Calibration and low-pass settings from the next sample on (a calibration just measured); the
+  // orientation and the filter's state are kept.
+  void set_preprocess(const preprocess_settings& p) {
+    settings_.preprocess = p;
+    preprocess_ = preprocessor(p);
+  }
   // The next sample starts a new timeline (its time is earlier than the last one's): it is
   // fused with no time step, the orientation kept.
   void restart_clock() { have_t_ = false; }

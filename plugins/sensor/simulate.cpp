@@ -209,6 +209,10 @@ int run_simulate(const simulate_options& o, std::ostream& out, std::ostream& err
     err << "simulate: --rate must be a number of samples per second > 0\n";
     return 2;
   }
+  if (!(o.speed > 0.0) || !std::isfinite(o.speed)) {
+    err << "simulate: --speed must be a number > 0 (1 = real time)\n";
+    return 2;
+  }
   if (!(o.duration >= 0.0)) {
     err << "simulate: --duration must be >= 0\n";
     return 2;
@@ -244,8 +248,8 @@ int run_simulate(const simulate_options& o, std::ostream& out, std::ostream& err
       if (!first_t) first_t = sample->t;
       const double offset = sample->t - *first_t;
       if (o.duration > 0 && offset >= o.duration) break;
-      std::this_thread::sleep_until(
-          begin + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(offset)));
+      std::this_thread::sleep_until(begin + std::chrono::duration_cast<clock::duration>(
+                                                std::chrono::duration<double>(offset / o.speed)));
       if (!link.stream() && format == wire_format::csv && sent > 0 && sent % 100 == 0)
         bytes = csv_record_header();  // a lost first datagram must not lose the layout for good
       append_sample(format, *sample, bytes);

@@ -18,6 +18,7 @@ struct simulate_options {
   std::string script;          // punch | kick | circle | idle | still | turn | tumble | six-pose
   double duration = 0;         // s; 0 = one pass of the recording or one cycle of the script
   bool loop = false;           // repeat until killed (or until duration, when > 0)
+  double speed = 1;            // playback factor: 4 sends 4 s of samples per second (their times unchanged)
   std::string udp;             // HOST:PORT to send datagrams to instead of connecting
   // Distortions of a script's synthetic sensor, as comma-separated numbers ("" keeps the default):
   std::string mag_offset;    // X,Y,Z: hard iron, uT

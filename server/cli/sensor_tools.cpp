@@ -21,6 +21,9 @@ void add_sensor_tools(CLI::App& app, tool_list& tools) {
                 "six-pose)");
   c->add_option("--duration", options->duration, "Seconds to play (0 = one pass)");
   c->add_flag("--loop", options->loop, "Repeat until stopped");
+  c->add_option("--speed", options->speed,
+                "Playback factor (4 = four times real time; sample times unchanged)")
+      ->capture_default_str();
   // The script's sensor distortions, parsed (and refused with a message) by run_simulate.
   c->add_option("--mag-offset", options->mag_offset, "Magnetometer hard iron X,Y,Z, uT");
   c->add_option("--mag-matrix", options->mag_matrix,

@@ -268,6 +268,19 @@ await call('DELETE /api/pipeline/overlay', { expect: 200 });
 await call('DELETE /api/pipeline/overlay', { query: { pipeline: 'nope' }, expect: 404 });
 await call('GET /api/sensor', { query: { pipeline: 'nope' }, expect: 404 });
 
+// 4d. Calibration (fusion.complementary): started, refused while it runs, cancelled; a reset is
+// kept in the overlay, which is then undone.
+await call('POST /api/calibration/{kind}', { params: { kind: 'gyro' }, body: bodyExample('POST /api/calibration/{kind}'), expect: 202 });
+await call('POST /api/calibration/{kind}', { params: { kind: 'mag' }, body: {}, expect: 409 });
+await call('GET /api/calibration', { expect: 200 }); // with a procedure
+await call('POST /api/calibration/stop', { expect: 200 });
+await call('POST /api/calibration/stop', { expect: 409 });
+await call('POST /api/calibration/{kind}', { params: { kind: 'compass' }, body: {}, expect: 404 });
+await call('POST /api/calibration/{kind}', { params: { kind: 'gyro' }, body: { seconds: -1 }, expect: 422 });
+await call('DELETE /api/calibration/{kind}', { params: { kind: 'mag' }, expect: 200 });
+await call('DELETE /api/calibration/{kind}', { params: { kind: 'compass' }, expect: 404 });
+await call('DELETE /api/pipeline/overlay', { expect: 200 });
+
 // 5. Clips: a bundled clip's own BVH export uploaded under the document's example name.
 const bvh = await call('GET /api/clips/{name}', { params: { name: 'walk' }, query: { format: 'bvh' }, expect: 200 });
 const text = { 'Content-Type': 'text/plain' };
@@ -330,6 +343,7 @@ const unreachable = { // and why
   'DELETE /api/pipeline/overlay 500': 'an overlay write that fails',
   'DELETE /api/pipeline/overlay 503': 'more edits waiting than the editor takes',
   'GET /api/sensor 503': 'a pipeline that is not running',
+  'DELETE /api/calibration/{kind} 500': 'an overlay write that fails',
 };
 const documented = operations.flatMap((o) => Object.keys(o.op.responses).map((s) => `${o.key} ${s}`));
 for (const k of documented.filter((k) => !aimed.has(k) && !unreachable[k])) fail(k, 'no request checks this documented response');

@@ -127,6 +127,11 @@ TEST(SensorSimulate, BadOptionsExitWithTwo) {
   o.format = "xml";
   EXPECT_EQ(run_simulate(o, out, err), 2);
   EXPECT_EQ(err.str(), "simulate: unknown format \"xml\" (expected csv, json or binary)\n");
+  err.str("");
+  o.format = "csv";
+  o.speed = 0;
+  EXPECT_EQ(run_simulate(o, out, err), 2);
+  EXPECT_EQ(err.str(), "simulate: --speed must be a number > 0 (1 = real time)\n");
 }
 
 class SensorCalibrationTrajectory : public ::testing::TestWithParam<std::string> {};

@@ -291,7 +291,9 @@ export class calibration_panel {
       $('cal-state').textContent = `${names[kind]} calibration started`;
       if (r && r.procedure) this.show_({ ...(this.data || {}), procedure: r.procedure });
     } catch (e) {
-      $('cal-state').textContent = e.status === 409 ? `Not started: ${e.detail || 'another procedure runs'}` : `Not started: ${e.message}`;
+      // 409: another one runs (its kind is the detail)
+      $('cal-state').textContent = e.status === 409 ? `Not started: the ${names[e.detail] || e.detail || 'other'} calibration is running; stop it first`
+        : `Not started: ${e.message}`;
     }
     this.poll_();
   }
@@ -307,7 +309,7 @@ export class calibration_panel {
         $('cal-state').textContent = `${names[r.cancelled] || r.cancelled} calibration cancelled`;
       }
     } catch (e) {
-      $('cal-state').textContent = `Not stopped: ${e.message}`;
+      $('cal-state').textContent = e.status === 409 ? 'Nothing to stop: no calibration is running' : `Not stopped: ${e.message}`;
     }
     this.poll_();
   }

@@ -273,7 +273,9 @@ test('a gyro calibration started in the panel on still samples finishes and is a
     for (let k = 0; k < 3; k++)
       assert.ok(Math.abs(cal.calibration.gyro_offset[k] - bias[k]) < 1e-3, `gyro_offset ${cal.calibration.gyro_offset} against ${bias}`);
     await page.waitForFunction(() => document.querySelector('.cal-card[data-kind="gyro"] .cal-now').dataset.neutral === 'false', null, { timeout: 5000 });
-    assert.match(await card.locator('.cal-now').textContent(), /^Now: gyro_offset \[0\.01\d*, -0\.00[56]\d*, 0\.00[34]\d*\]/);
+    // the offset now in use, as GET /api/calibration has it (3 significant digits)
+    const shown = cal.calibration.gyro_offset.map((v) => String(Number(v.toPrecision(3)))).join(', ');
+    assert.ok((await card.locator('.cal-now').textContent()).startsWith(`Now: gyro_offset [${shown}]`), await card.locator('.cal-now').textContent());
     // the panel's reset takes the offset away again
     await page.click('#cal-gyro-reset');
     await page.waitForFunction(() => document.querySelector('.cal-card[data-kind="gyro"] .cal-now').dataset.neutral === 'true', null, { timeout: 5000 });

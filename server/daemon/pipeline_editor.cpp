@@ -136,34 +136,41 @@ json pipeline_editor::stage_answer(pipeline::pipeline& p, const std::string& id)
   return {{"pipeline", p.name()}};
 }
 
-http::response pipeline_editor::put_stage(pipeline::pipeline& p, const std::string& id,
-                                          const std::string& stage, const json& params) {
-  pipeline::stage_slot* slot = nullptr;
+pipeline::stage_slot* pipeline_editor::slot_of(pipeline::pipeline& p, const std::string& id) {
   for (const auto& s : p.stages())
-    if (s->config.id == id) slot = s.get();
-  if (!slot) return http::error_response(beast_http::status::not_found, "no such stage", id);
+    if (s->config.id == id) return s.get();
+  return nullptr;
+}
 
+http::response pipeline_editor::replace_and_keep(pipeline::pipeline& p, pipeline::stage_slot& slot,
+                                                 const std::string& stage, const json& params,
+                                                 const std::function<void(config::overlay&)>& change) {
+  const std::string& id = slot.config.id;
   std::string old_stage;
   json old_params;
   {
     const auto lock = p.lock_layout();
-    old_stage = slot->config.stage;
-    old_params = slot->params;
+    old_stage = slot.config.stage;
+    old_params = slot.params;
   }
-  auto ready = prepare(*slot, stage, params);
+  auto ready = prepare(slot, stage, params);
   if (auto* refused = std::get_if<http::response>(&ready)) return std::move(*refused);
   auto& [type, effective] = std::get<prepared>(ready);
-  const auto same_routes = [slot](const mar_stage& next) { return routes_differ(*slot, next); };
-  if (auto e = p.replace_stage(id, *type, effective, same_routes))
-    return http::error_response(static_cast<beast_http::status>(e->status),
-                                e->status == 422 ? "invalid params" : "stage not replaced", e->message);
+  const auto same_routes = [&slot](const mar_stage& next) { return routes_differ(slot, next); };
+  if (auto e = p.replace_stage(id, *type, effective, same_routes)) {
+    // A value the stage itself refuses ("params.listen: port ...") names its field as the schema's do.
+    const size_t colon = e->message.find(": ");
+    if (e->status == 422 && e->message.starts_with("params.") && colon != std::string::npos)
+      return invalid_params({e->message.substr(0, colon), e->message.substr(colon + 2)});
+    return http::error_response(static_cast<beast_http::status>(e->status), "stage not replaced", e->message);
+  }
 
-  // Saved before the answer; a failed write puts the old stage back, so memory stays as the disk.
+  // Kept before the answer; a failed write puts the old stage back, so memory stays as the disk.
   std::string failure;
   {
     std::lock_guard lock(overlay_mutex_);
     config::overlay next = overlay_;
-    next.pipelines[p.name()][id] = {stage, params, config::utc_now()};
+    change(next);
     try {
       config::save_overlay(file_, next);
       overlay_ = std::move(next);
@@ -180,56 +187,29 @@ http::response pipeline_editor::put_stage(pipeline::pipeline& p, const std::stri
     return http::error_response(beast_http::status::internal_server_error, "edit not saved",
                                 fmt::format("{}; the stage is as it was", failure));
   }
-  spdlog::info("[{}/{}] edited at runtime: {}", p.name(), id, stage);
+  spdlog::info("[{}/{}] now runs {}", p.name(), id, stage);
   return http::json_response(beast_http::status::ok, stage_answer(p, id));
 }
 
-http::response pipeline_editor::back_to_file(pipeline::pipeline& p, const std::string& id) {
-  pipeline::stage_slot* slot = nullptr;
-  for (const auto& s : p.stages())
-    if (s->config.id == id) slot = s.get();
+http::response pipeline_editor::put_stage(pipeline::pipeline& p, const std::string& id,
+                                          const std::string& stage, const json& params) {
+  pipeline::stage_slot* slot = slot_of(p, id);
   if (!slot) return http::error_response(beast_http::status::not_found, "no such stage", id);
-  std::optional<config::stage_edit> edit;
+  return replace_and_keep(p, *slot, stage, params, [&](config::overlay& o) {
+    o.pipelines[p.name()][id] = {stage, params, config::utc_now()};
+  });
+}
+
+http::response pipeline_editor::back_to_file(pipeline::pipeline& p, const std::string& id) {
+  pipeline::stage_slot* slot = slot_of(p, id);
+  if (!slot) return http::error_response(beast_http::status::not_found, "no such stage", id);
   {
     std::lock_guard lock(overlay_mutex_);
-    if (const auto* e = overlay_.find(p.name(), id)) edit = *e;
+    if (!overlay_.find(p.name(), id))
+      return http::error_response(beast_http::status::not_found, "stage not edited", id);
   }
-  if (!edit) return http::error_response(beast_http::status::not_found, "stage not edited", id);
-
-  std::string old_stage;
-  json old_params;
-  {
-    const auto lock = p.lock_layout();
-    old_stage = slot->config.stage;
-    old_params = slot->params;
-  }
-  auto ready = prepare(*slot, slot->config.file_stage, slot->config.file_params);
-  if (auto* refused = std::get_if<http::response>(&ready)) return std::move(*refused);
-  auto& [type, effective] = std::get<prepared>(ready);
-  const auto same_routes = [slot](const mar_stage& next) { return routes_differ(*slot, next); };
-  if (auto e = p.replace_stage(id, *type, effective, same_routes))
-    return http::error_response(static_cast<beast_http::status>(e->status), "stage not replaced", e->message);
-
-  std::string failure;
-  {
-    std::lock_guard lock(overlay_mutex_);
-    config::overlay next = overlay_;
-    next.pipelines[p.name()].erase(id);
-    try {
-      config::save_overlay(file_, next);
-      overlay_ = std::move(next);
-    } catch (const sdk::storage_error& e) {
-      spdlog::error("[{}/{}] overlay not saved: {}", p.name(), id, e.what());
-      failure = e.public_message();
-    }
-  }
-  if (!failure.empty()) {
-    if (const registry::stage_type* back = reg_.find(old_stage)) p.replace_stage(id, *back, old_params);
-    return http::error_response(beast_http::status::internal_server_error, "edit not saved",
-                                fmt::format("{}; the stage is as it was", failure));
-  }
-  spdlog::info("[{}/{}] back to the config file's {}", p.name(), id, slot->config.file_stage);
-  return http::json_response(beast_http::status::ok, stage_answer(p, id));
+  return replace_and_keep(p, *slot, slot->config.file_stage, slot->config.file_params,
+                          [&](config::overlay& o) { o.pipelines[p.name()].erase(id); });
 }
 
 json pipeline_editor::sources(const std::string& pipeline, const pipeline::stage_slot& slot) const {

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <variant>
 #include <vector>
 
 #include "config/config.hpp"
@@ -62,6 +63,12 @@ class pipeline_editor {
   };
   std::variant<prepared, http::response> prepare(const pipeline::stage_slot& slot, const std::string& stage,
                                                  const nlohmann::json& params) const;
+  static pipeline::stage_slot* slot_of(pipeline::pipeline& p, const std::string& id);
+  // [editor-thread] Replaces the stage, then keeps `change` of the overlay on disk; a failed write
+  // puts the old stage back. The response to send.
+  http::response replace_and_keep(pipeline::pipeline& p, pipeline::stage_slot& slot, const std::string& stage,
+                                  const nlohmann::json& params,
+                                  const std::function<void(config::overlay&)>& change);
   // [editor-thread] replaces and saves; the response to send.
   http::response put_stage(pipeline::pipeline& p, const std::string& id, const std::string& stage,
                            const nlohmann::json& params);

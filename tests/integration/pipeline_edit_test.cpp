@@ -130,6 +130,10 @@ TEST(PipelineEdit, ABadEditIsRefusedWithItsReasonAndChangesNothing) {
   refused(r, 422, "invalid params");
   EXPECT_EQ(r.json()["detail"]["field"], "params.format");
   EXPECT_EQ(r.json()["detail"]["reason"], "must be one of \"csv\", \"json\", \"binary\", got \"cvs\"");
+  // A value the stage itself refuses, past its schema, is named the same way.
+  r = put_stage(d.port(), "sensor", {{"stage", "sensor.tcp"}, {"params", {{"listen", "127.0.0.1:99999"}}}});
+  refused(r, 422, "invalid params");
+  EXPECT_EQ(r.json()["detail"]["field"], "params.listen") << r.body;
   r = put_stage(d.port(), "sensor",
                 {{"stage", "sensor.tcp"}, {"params", {{"listen", "127.0.0.1:0"}, {"baud", 9600}}}});
   refused(r, 422, "invalid params");

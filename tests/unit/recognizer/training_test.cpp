@@ -106,8 +106,10 @@ TEST(RecognizerTraining, NullClassAndAddingAClassLeavesOthersUntouched) {
   std::vector<gesture_class> classes(2);
   classes[0].name = "small";
   classes[1].name = "big";
-  for (double g : {1.0, 1.1, 1.2}) classes[0].examples.push_back(ramp(std::string("s").append(std::to_string(g)), g));
-  for (double g : {4.0, 4.2, 4.4}) classes[1].examples.push_back(ramp(std::string("b").append(std::to_string(g)), g));
+  for (double g : {1.0, 1.1, 1.2})
+    classes[0].examples.push_back(ramp(std::string("s").append(std::to_string(g)), g));
+  for (double g : {4.0, 4.2, 4.4})
+    classes[1].examples.push_back(ramp(std::string("b").append(std::to_string(g)), g));
   training_settings s;
   for (auto& c : classes) train_class(c, s, {});
   const double small_threshold = classes[0].threshold;

@@ -62,9 +62,9 @@ TEST(ControlMessage, SubscribeGivesTheTopicSet) {
 }
 
 TEST(ControlMessage, SubscribeRefusalsSayWhy) {
-  EXPECT_EQ(
-      refusal_of(R"({"type":"subscribe","topics":["video"]})"),
-      (control_refusal{"invalid topics", "unknown topic \"video\" (known: pose, gesture, motion, imu, sensor)"}));
+  EXPECT_EQ(refusal_of(R"({"type":"subscribe","topics":["video"]})"),
+            (control_refusal{"invalid topics",
+                             "unknown topic \"video\" (known: pose, gesture, motion, imu, sensor)"}));
   EXPECT_EQ(refusal_of(R"({"type":"subscribe","topics":[]})"),
             (control_refusal{"invalid topics", "no topic given"}));
   EXPECT_EQ(refusal_of(R"({"type":"subscribe"})"), (control_refusal{"invalid topics", "no topic given"}));

@@ -26,7 +26,7 @@ const char* to_string(calibration_kind kind) {
   return "unknown";
 }
 
-bool calibration_session::start(calibration_kind kind, const json& options) {
+bool calibration_session::start(calibration_kind kind, const json& options, double gravity) {
   if (running_) return false;
   for (const auto& [key, value] : options.items())
     if (!(kind == calibration_kind::gyro && key == "seconds"))
@@ -46,9 +46,12 @@ bool calibration_session::start(calibration_kind kind, const json& options) {
     case calibration_kind::mag:
       mag_ = std::make_unique<mag_calibration>();
       break;
-    case calibration_kind::accel:
-      accel_ = std::make_unique<accel_calibration>();
+    case calibration_kind::accel: {
+      accel_calibration_settings s;
+      s.gravity = gravity;
+      accel_ = std::make_unique<accel_calibration>(s);
       break;
+    }
   }
   running_ = kind;
   return true;

@@ -27,9 +27,11 @@ class calibration_session {
   // The mag procedure fits by itself once this fraction of the sphere's bins hold a reading.
   static constexpr double mag_complete = 0.9;
 
-  // Starts `kind`; options: {"seconds": N} (gyro: still time to average). false when one runs.
-  // Throws std::invalid_argument for bad options.
-  bool start(calibration_kind kind, const nlohmann::json& options);
+  // Starts `kind`; options: {"seconds": N} (gyro: still time to average). `gravity` (m/s^2) is
+  // what the accelerometer's poses are scaled to: the fusion's own G, so gravity removal after
+  // the calibration leaves nothing. false when one runs. Throws std::invalid_argument for bad
+  // options.
+  bool start(calibration_kind kind, const nlohmann::json& options, double gravity);
   bool running() const { return running_.has_value(); }
   // One raw sample. When the running procedure finishes with it, its result (see result_json()).
   std::optional<nlohmann::json> add(const mar_imu_sample& sample);

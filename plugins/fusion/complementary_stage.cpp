@@ -203,7 +203,7 @@ void complementary_stage::add_routes() {
     if (!kind) throw http_error(404, "no such calibration", "gyro, mag or accel");
     const nlohmann::json options = q.body.empty() ? nlohmann::json::object() : q.json_object();
     try {
-      if (!calibration_.start(*kind, options))
+      if (!calibration_.start(*kind, options, engine_.settings().gravity))
         throw http_error(409, "a calibration is running",
                          std::string(calibration_.procedure_json()["kind"].get<std::string>()));
     } catch (const std::invalid_argument& e) {

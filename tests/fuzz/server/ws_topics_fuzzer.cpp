@@ -14,8 +14,8 @@ namespace {
 void require(bool condition) {
   if (!condition) std::abort();
 }
-constexpr unsigned all_topics =
-    topic_bit(topic::pose) | topic_bit(topic::gesture) | topic_bit(topic::motion) | topic_bit(topic::imu);
+constexpr unsigned all_topics = topic_bit(topic::pose) | topic_bit(topic::gesture) |
+                                topic_bit(topic::motion) | topic_bit(topic::imu) | topic_bit(topic::sensor);
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -61,11 +61,33 @@ test('a foreign page cannot open the stream', async () => {
 test('writes a page can send without a preflight change nothing', async () => {
   const before_templates = await own_templates();
   assert.ok(before_templates.length >= 3, 'the demo seeded its templates');
+  // The trusted "next" recording below ends by itself when one of the demo's gestures ends inside
+  // the attempt's few hundred milliseconds, and adds its template: a page cannot do that (its
+  // writes would stop or replace, not add), so such an attempt proves nothing and is run again.
+  for (let attempt = 1; ; attempt++) {
+    const outcome = await foreign_writes();
+    const after = await own_templates();
+    if (attempt < 4 && after.some((t) => t.name === 'browser-evil') && !before_templates.some((t) => t.name === 'browser-evil')) {
+      const removed = await fetch(`${base}/api/templates/browser-evil`, { method: 'DELETE' });
+      assert.equal(removed.status, 200);
+      continue;
+    }
+    assert.deepEqual(outcome, { sent: ['opaque', 'opaque', 'opaque'], refused: true });
+    assert.deepEqual(after, before_templates);
+    const stopped = await fetch(`${base}/api/recordings/stop`, { method: 'POST' });
+    assert.equal(stopped.status, 200, 'the recording went on until now');
+    assert.deepEqual(await stopped.json(), { stopped: 'browser-evil', example: null });
+    break;
+  }
+});
+
+// A trusted recording started, then a foreign page's writes that need no preflight.
+async function foreign_writes() {
   // A recording in progress: a bodiless write from the page would end it, but for the Origin check.
   const started = await fetch(`${base}/api/recordings`, { method: 'POST', headers: { 'content-type': 'application/json' },
     body: '{"template":"browser-evil","mode":"next"}' });
   assert.equal(started.status, 202);
-  const statuses = await page.evaluate(async (port) => {
+  return page.evaluate(async (port) => {
     const target = `http://127.0.0.1:${port}`;
     const sent = [];
     // text/plain and form bodies need no preflight, so the browser sends them; the answers stay opaque
@@ -103,12 +125,7 @@ test('writes a page can send without a preflight change nothing', async () => {
     await new Promise((r) => frame.addEventListener('load', r, { once: true }));
     return { sent, refused };
   }, daemon_port);
-  assert.deepEqual(statuses, { sent: ['opaque', 'opaque', 'opaque'], refused: true });
-  assert.deepEqual(await own_templates(), before_templates);
-  const stopped = await fetch(`${base}/api/recordings/stop`, { method: 'POST' });
-  assert.equal(stopped.status, 200, 'the recording went on until now');
-  assert.deepEqual(await stopped.json(), { stopped: 'browser-evil', example: null });
-});
+}
 
 test('the daemon does not answer under a rebound name', async () => {
   // The page's name now points at 127.0.0.1: same-origin with the daemon, were it not for Host.

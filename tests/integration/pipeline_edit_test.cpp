@@ -96,7 +96,10 @@ TEST(PipelineEdit, TheDemoSwitchesToTcpAndBackWhileTheStreamRuns) {
   for (int i = 0; i < 50; ++i) lines += still_line(i * 0.01);
   asio::write(sensor, asio::buffer(lines));
   EXPECT_TRUE(eventually([&] { return stage_value(pipeline_stage(d.port(), "sensor"), "emitted") == 50; }));
-  EXPECT_GE(stage_value(pipeline_stage(d.port(), "recognizer"), "received"), recognizer_had + 50);
+  // The sensor counts a sample when it emits it; the recognizer when the pipeline delivers it.
+  EXPECT_TRUE(eventually([&] {
+    return stage_value(pipeline_stage(d.port(), "recognizer"), "received") >= recognizer_had + 50;
+  }));
   EXPECT_EQ(http_get(d.port(), "/api/templates").json()["templates"].size(), templates);
   // The stream never closed: the same client still gets poses, later ones.
   const long during = next_pose_seq(ws);

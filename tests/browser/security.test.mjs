@@ -108,13 +108,14 @@ async function foreign_writes() {
       refused = true;
     }
     // and a form posted in a hidden frame
+    // (a frame of its own per attempt: a form sent to an earlier frame's name would load that one)
     const frame = document.createElement('iframe');
-    frame.name = 'sink';
+    frame.name = `sink-${Date.now()}-${Math.random()}`;
     document.body.append(frame);
     const form = document.createElement('form');
     form.method = 'POST';
     form.action = `${target}/api/templates`;
-    form.target = 'sink';
+    form.target = frame.name;
     form.enctype = 'text/plain';  // the body reads {"classes":[],"replace":true,"x":"="}
     const field = document.createElement('input');
     field.name = '{"classes":[],"replace":true,"x":"';
@@ -123,6 +124,8 @@ async function foreign_writes() {
     document.body.append(form);
     form.submit();
     await new Promise((r) => frame.addEventListener('load', r, { once: true }));
+    form.remove();
+    frame.remove();
     return { sent, refused };
   }, daemon_port);
 }

@@ -16,6 +16,8 @@ add_library(marionette_server STATIC
   http/server.cpp
   ws/encode.cpp
   ws/control_message.cpp
+  ws/client_socket.cpp
+  ws/frame.cpp
   ws/hub.cpp
   ws/session.cpp
   daemon/metrics.cpp

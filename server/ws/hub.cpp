@@ -5,7 +5,9 @@
 #include <marionette/stream_json.hpp>
 
 #include <algorithm>
+#include <chrono>
 
+#include "ws/frame.hpp"
 #include "ws/session.hpp"
 
 namespace marionette::ws {
@@ -24,11 +26,46 @@ std::string_view to_string(client_fault f) {
   return "unknown";
 }
 
-hub::hub(std::string pipeline, config::websocket_settings settings)
-    : pipeline_(std::move(pipeline)), settings_(settings) {}
+namespace {
+double monotonic_now() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
 
-std::shared_ptr<const std::string> hub::skeleton_message(unsigned topics) const {
-  return std::make_shared<const std::string>(encode_skeleton(skeleton_, pipeline_, topics));
+// Messages (poses aside) the hub's queue holds for a fan-out that fell behind.
+constexpr std::size_t queue_limit = 1024;
+
+std::optional<topic> topic_of(mar_message_type type) {
+  switch (type) {
+    case MAR_MSG_POSE:
+      return topic::pose;
+    case MAR_MSG_GESTURE:
+      return topic::gesture;
+    case MAR_MSG_MOTION:
+      return topic::motion;
+    case MAR_MSG_IMU:
+      return topic::imu;
+  }
+  return std::nullopt;
+}
+}  // namespace
+
+hub::hub(std::string pipeline, config::websocket_settings settings)
+    : pipeline_(std::move(pipeline)), settings_(settings), fanout_([this] { run_fanout(); }) {}
+
+hub::~hub() { stop(); }
+
+void hub::stop() {
+  {
+    std::lock_guard lock(queue_mutex_);
+    stopping_ = true;
+  }
+  queue_ready_.notify_one();
+  if (fanout_.joinable()) fanout_.join();
+}
+
+frame_bytes hub::skeleton_frame(unsigned topics) const {
+  return make_frame(encode_skeleton(skeleton_, pipeline_, topics), false);
 }
 
 void hub::set_skeleton(const mar_skeleton* skeleton) {
@@ -37,14 +74,13 @@ void hub::set_skeleton(const mar_skeleton* skeleton) {
 }
 
 void hub::announce_skeleton(const mar_skeleton* skeleton) {
-  std::vector<std::shared_ptr<session>> everyone;
-  {
-    std::lock_guard lock(mutex_);
-    skeleton_ = skeleton;
-    for (const auto& w : sessions_)
-      if (auto s = w.lock()) everyone.push_back(std::move(s));
-  }
-  for (const auto& s : everyone) s->offer(skeleton_message(s->topics()), false);
+  job j;
+  j.what = job::kind::skeleton;
+  j.skeleton = skeleton;
+  j.done = std::make_shared<std::promise<void>>();
+  auto announced = j.done->get_future();
+  enqueue(std::move(j));
+  announced.wait();
 }
 
 nlohmann::json hub::skeleton_json() const {
@@ -60,99 +96,191 @@ bool hub::wanted(topic t) const {
 }
 
 void hub::publish(topic t, std::string text) {
-  broadcast(t, std::make_shared<const std::string>(std::move(text)), false);
+  job j;
+  j.what = job::kind::text;
+  j.text_topic = t;
+  j.text = std::move(text);
+  enqueue(std::move(j));
 }
 
 void hub::join(const std::shared_ptr<session>& s) {
-  std::shared_ptr<const std::string> hello;
   {
     std::lock_guard lock(mutex_);
     sessions_.push_back(s);
-    hello = skeleton_message(s->topics());
   }
   connected_total_.fetch_add(1);
-  s->offer(std::move(hello), false);
+  topics_changed(s->topics());
+  // Through the queue, so the skeleton reaches the client before any pose.
+  job j;
+  j.what = job::kind::join;
+  j.joined = s;
+  enqueue(std::move(j));
 }
 
 void hub::leave(const session* s) {
-  std::lock_guard lock(mutex_);
-  std::erase_if(sessions_, [s](const std::weak_ptr<session>& w) {
-    const auto p = w.lock();
-    return !p || p.get() == s;
-  });
-}
-
-void hub::broadcast(topic t, std::shared_ptr<const std::string> text, bool is_pose) {
-  std::vector<std::shared_ptr<session>> targets;
+  bool found = false;
   {
     std::lock_guard lock(mutex_);
-    for (const auto& w : sessions_)
-      if (auto s = w.lock(); s && (s->topics() & topic_bit(t))) targets.push_back(std::move(s));
+    std::erase_if(sessions_, [s, &found](const std::weak_ptr<session>& w) {
+      const auto p = w.lock();
+      if (p.get() == s) found = true;
+      return !p || p.get() == s;
+    });
   }
-  for (const auto& s : targets) s->offer(text, is_pose);
-}
-
-void hub::broadcast_pose(std::shared_ptr<const std::string> json, std::shared_ptr<const std::string> binary) {
-  std::vector<std::shared_ptr<session>> targets;
-  {
-    std::lock_guard lock(mutex_);
-    for (const auto& w : sessions_)
-      if (auto s = w.lock(); s && (s->topics() & topic_bit(topic::pose))) targets.push_back(std::move(s));
-  }
-  for (const auto& s : targets) {
-    const auto& text = s->encoding() == pose_encoding::binary ? binary : json;
-    if (text) s->offer(text, true);
-  }
+  if (!found) return;  // left already (the sweeper and the session's end both say so)
+  job j;
+  j.what = job::kind::leave;
+  j.left = s;
+  enqueue(std::move(j));
 }
 
 void hub::on_message(const mar_message& m) {
-  topic t;
-  switch (m.type) {
-    case MAR_MSG_POSE:
-      t = topic::pose;
-      break;
-    case MAR_MSG_GESTURE:
-      t = topic::gesture;
-      break;
-    case MAR_MSG_MOTION:
-      t = topic::motion;
-      break;
-    case MAR_MSG_IMU:
-      t = topic::imu;
-      break;
-    default:
+  const auto t = topic_of(m.type);
+  // Nothing is copied for a topic nobody listens to (a motion or imu stream at the sensor's rate).
+  if (!t || !(wanted_topics_.load(std::memory_order_relaxed) & topic_bit(*t))) return;
+  job j;
+  j.what = job::kind::message;
+  j.message.emplace(m);
+  enqueue(std::move(j));
+}
+
+void hub::topics_changed(unsigned topics) {
+  std::lock_guard lock(topics_mutex_);
+  wanted_topics_.fetch_or(topics);
+  pending_topics_ |= topics;
+}
+
+void hub::enqueue(job j) {
+  j.queued_at = monotonic_now();
+  {
+    std::lock_guard lock(queue_mutex_);
+    if (stopping_) {
+      if (j.done) j.done->set_value();
       return;
+    }
+    if (j.what == job::kind::message && j.message->view().type == MAR_MSG_POSE) {
+      // Only the newest pose waits, as each client keeps only its newest: one the fan-out has not
+      // taken yet is replaced. It goes out after the other messages of its batch, as a client's
+      // own newest pose does.
+      if (pending_pose_) coalesced_.fetch_add(1, std::memory_order_relaxed);
+      pending_pose_.reset();
+      pending_pose_.emplace(std::move(j));
+    } else {
+      if (j.what == job::kind::skeleton && pending_pose_) {
+        // The poses before a skeleton change are written before it is announced, so that the
+        // old skeleton may be freed once it is.
+        queue_.push_back(std::move(*pending_pose_));
+        pending_pose_.reset();
+      }
+      if ((j.what == job::kind::message || j.what == job::kind::text) && queue_.size() >= queue_limit) {
+        fanout_dropped_.fetch_add(1, std::memory_order_relaxed);
+        return;
+      }
+      queue_.push_back(std::move(j));
+    }
   }
-  // A stage that switches skeletons announces the new one to everybody first.
-  if (m.type == MAR_MSG_POSE && m.as.pose->skeleton) {
-    std::vector<std::shared_ptr<session>> everyone;
+  queue_ready_.notify_one();
+}
+
+void hub::run_fanout() {
+  std::deque<job> batch;
+  for (;;) {
     {
-      std::lock_guard lock(mutex_);
-      if (m.as.pose->skeleton != skeleton_) {
-        skeleton_ = m.as.pose->skeleton;
-        for (const auto& w : sessions_)
-          if (auto s = w.lock()) everyone.push_back(std::move(s));
+      std::unique_lock lock(queue_mutex_);
+      queue_ready_.wait(lock, [this] { return stopping_ || !queue_.empty() || pending_pose_; });
+      if (queue_.empty() && !pending_pose_) return;  // stopping, and everything queued is written
+      batch.swap(queue_);
+      if (pending_pose_) {
+        batch.push_back(std::move(*pending_pose_));
+        pending_pose_.reset();
       }
     }
-    for (const auto& s : everyone) s->offer(skeleton_message(s->topics()), false);
+    for (job& j : batch) fan_out(j);
+    batch.clear();
+    // The exact set of topics listened to, now that leaves and unsubscriptions are in.
+    unsigned topics = 0;
+    for (const auto& w : targets_)
+      if (auto s = w.lock()) topics |= s->topics();
+    std::lock_guard lock(topics_mutex_);
+    wanted_topics_.store(topics | pending_topics_);  // with those that changed meanwhile
+    pending_topics_ = 0;
+  }
+}
+
+void hub::fan_out(job& j) {
+  switch (j.what) {
+    case job::kind::message: {
+      const double started = monotonic_now();
+      handoff_seconds_.observe(started - j.queued_at);
+      fan_out_message(j.message->view());
+      fanout_seconds_.observe(monotonic_now() - started);
+      return;
+    }
+    case job::kind::text:
+      encoded_.fetch_add(1, std::memory_order_relaxed);
+      return offer_to(j.text_topic, make_frame(j.text, false), false);
+    case job::kind::join: {
+      targets_.push_back(j.joined);
+      frame_bytes hello;
+      {
+        std::lock_guard lock(mutex_);
+        hello = skeleton_frame(j.joined->topics());
+      }
+      j.joined->offer(hello, false);
+      return;
+    }
+    case job::kind::leave:
+      std::erase_if(targets_, [&j](const std::weak_ptr<session>& w) {
+        const auto p = w.lock();
+        return !p || p.get() == j.left;
+      });
+      return;
+    case job::kind::skeleton:
+      announce_to_all(j.skeleton);
+      j.done->set_value();
+      return;
+  }
+}
+
+void hub::announce_to_all(const mar_skeleton* skeleton) {
+  std::lock_guard lock(mutex_);
+  skeleton_ = skeleton;
+  for (const auto& w : targets_)
+    if (auto s = w.lock()) s->offer(skeleton_frame(s->topics()), false);
+}
+
+void hub::offer_to(topic t, const frame_bytes& frame, bool is_pose) {
+  for (const auto& w : targets_)
+    if (auto s = w.lock(); s && (s->topics() & topic_bit(t))) s->offer(frame, is_pose);
+}
+
+void hub::fan_out_message(const mar_message& m) {
+  const topic t = *topic_of(m.type);
+  // A stage that switches skeletons announces the new one to everybody first.
+  if (m.type == MAR_MSG_POSE && m.as.pose->skeleton) {
+    bool changed;
+    {
+      std::lock_guard lock(mutex_);
+      changed = m.as.pose->skeleton != skeleton_;
+    }
+    if (changed) announce_to_all(m.as.pose->skeleton);
   }
   // Encode only when somebody listens to the topic, and a pose once per encoding in use.
-  bool wanted = false, want_json = false, want_binary = false;
-  {
-    std::lock_guard lock(mutex_);
-    for (const auto& w : sessions_)
-      if (auto s = w.lock(); s && (s->topics() & topic_bit(t))) {
-        wanted = true;
-        (s->encoding() == pose_encoding::binary ? want_binary : want_json) = true;
-      }
-  }
-  if (!wanted) return;
+  bool want_json = false, want_binary = false;
+  for (const auto& w : targets_)
+    if (auto s = w.lock(); s && (s->topics() & topic_bit(t)))
+      (m.type == MAR_MSG_POSE && s->encoding() == pose_encoding::binary ? want_binary : want_json) = true;
+  if (!want_json && !want_binary) return;
   if (m.type == MAR_MSG_POSE) {
-    std::shared_ptr<const std::string> json, binary;
-    if (want_json) json = std::make_shared<const std::string>(poses_.encode(*m.as.pose));
-    if (want_binary) binary = std::make_shared<const std::string>(mpos::encode(*m.as.pose));
+    frame_bytes json, binary;
+    if (want_json) json = make_frame(poses_.encode(*m.as.pose), false);
+    if (want_binary) binary = make_frame(mpos::encode(*m.as.pose), true);
     encoded_.fetch_add((want_json ? 1 : 0) + (want_binary ? 1 : 0), std::memory_order_relaxed);
-    broadcast_pose(std::move(json), std::move(binary));
+    for (const auto& w : targets_)
+      if (auto s = w.lock(); s && (s->topics() & topic_bit(t))) {
+        const frame_bytes& frame = s->encoding() == pose_encoding::binary ? binary : json;
+        if (frame) s->offer(frame, true);
+      }
     return;
   }
   std::string text;
@@ -170,7 +298,7 @@ void hub::on_message(const mar_message& m) {
       return;
   }
   encoded_.fetch_add(1, std::memory_order_relaxed);
-  broadcast(t, std::make_shared<const std::string>(std::move(text)), false);
+  offer_to(t, make_frame(text, false), false);
 }
 
 void hub::sweep(double now) {
@@ -182,7 +310,7 @@ void hub::sweep(double now) {
         stalled.push_back(std::move(s));
   }
   for (const auto& s : stalled) {
-    stalled_closed.fetch_add(1);
+    stalled_closed_.fetch_add(1);
     spdlog::warn("[{}] closing a WebSocket client whose write has been blocked for more than {} s", pipeline_,
                  settings_.stall_timeout);
     s->abort();
@@ -220,11 +348,17 @@ hub_stats hub::stats() const {
       if (!w.expired()) ++s.clients;
   }
   s.connected_total = connected_total_.load();
-  s.frames_sent = frames_sent.load();
-  s.poses_replaced = poses_replaced.load();
-  s.queue_dropped = queue_dropped.load();
-  s.stalled_closed = stalled_closed.load();
+  s.frames_sent = counters.frames_sent.load();
+  s.poses_replaced = counters.poses_replaced.load();
+  s.queue_dropped = counters.queue_dropped.load();
+  s.direct_writes = counters.direct_writes.load();
+  s.waited_writes = counters.waited_writes.load();
+  s.stalled_closed = stalled_closed_.load();
   s.messages_encoded = encoded_.load();
+  s.poses_coalesced = coalesced_.load();
+  s.fanout_dropped = fanout_dropped_.load();
+  s.handoff_seconds = handoff_seconds_.snapshot();
+  s.fanout_seconds = fanout_seconds_.snapshot();
   for (unsigned i = 0; i < client_fault_kinds; ++i) s.faults[i] = faults_[i].load();
   return s;
 }

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "ws/control_message.hpp"
+#include "ws/frame.hpp"
 #include "ws/hub.hpp"
 
 namespace marionette::ws {
@@ -15,11 +16,6 @@ namespace beast = boost::beast;
 namespace websocket = beast::websocket;
 
 namespace {
-double monotonic_now() {
-  using namespace std::chrono;
-  return duration<double>(steady_clock::now().time_since_epoch()).count();
-}
-
 std::string peer_of(const boost::asio::ip::tcp::socket& socket) {
   beast::error_code ec;
   const auto endpoint = socket.remote_endpoint(ec);
@@ -40,13 +36,18 @@ std::optional<client_fault> fault_of(beast::error_code ec) {
 
 session::session(boost::asio::ip::tcp::socket&& socket, hub& owner, unsigned topics,
                  std::shared_ptr<void> token)
-    : ws_(std::move(socket)), hub_(owner), topics_(topics), token_(std::move(token)) {
-  peer_ = peer_of(beast::get_lowest_layer(ws_).socket());
+    : ws_(std::move(socket), owner.counters, owner.settings().queue_limit),
+      hub_(owner),
+      topics_(topics),
+      token_(std::move(token)),
+      refusal_timer_(ws_.get_executor()) {
+  peer_ = peer_of(ws_.next_layer().socket());
 }
 
 session::~session() = default;
 
 void session::run(http::request req) {
+  ws_.next_layer().set_owner(weak_from_this());
   const std::string_view target = req.target();
   if (const size_t q = target.find('?'); q != std::string_view::npos) {
     http::request_context ctx;
@@ -59,12 +60,10 @@ void session::run(http::request req) {
     }
   }
   const auto& s = hub_.settings();
-  // The WebSocket layer keeps its own timers; the TCP stream's would cut a quiet client.
-  beast::get_lowest_layer(ws_).expires_never();
   beast::error_code ignored;
-  beast::get_lowest_layer(ws_).socket().set_option(
-      boost::asio::socket_base::send_buffer_size(static_cast<int>(s.send_buffer)), ignored);
-  beast::get_lowest_layer(ws_).socket().set_option(boost::asio::ip::tcp::no_delay(true), ignored);
+  auto& socket = ws_.next_layer().socket();
+  socket.set_option(boost::asio::socket_base::send_buffer_size(static_cast<int>(s.send_buffer)), ignored);
+  socket.set_option(boost::asio::ip::tcp::no_delay(true), ignored);
   websocket::stream_base::timeout timeouts{};
   timeouts.handshake_timeout = std::chrono::seconds(10);
   timeouts.idle_timeout = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -82,14 +81,17 @@ void session::refuse(http::response res) {
   res.keep_alive(false);
   res.set(beast::http::field::server, "marionette");
   refusal_ = std::make_shared<http::response>(std::move(res));
-  beast::get_lowest_layer(ws_).expires_after(std::chrono::seconds(10));
-  beast::http::async_write(beast::get_lowest_layer(ws_), *refusal_,
-                           [self = shared_from_this()](beast::error_code, std::size_t) {
-                             beast::error_code ignored;
-                             beast::get_lowest_layer(self->ws_).socket().shutdown(
-                                 boost::asio::ip::tcp::socket::shutdown_send, ignored);
-                             self->refusal_.reset();
-                           });
+  refusal_timer_.expires_after(std::chrono::seconds(10));
+  refusal_timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
+    if (!ec) self->ws_.next_layer().close_on_strand();
+  });
+  beast::http::async_write(
+      ws_.next_layer(), *refusal_, [self = shared_from_this()](beast::error_code, std::size_t) {
+        self->refusal_timer_.cancel();
+        beast::error_code ignored;
+        self->ws_.next_layer().socket().shutdown(boost::asio::ip::tcp::socket::shutdown_send, ignored);
+        self->refusal_.reset();
+      });
 }
 
 void session::on_accept(beast::error_code ec) {
@@ -114,94 +116,29 @@ void session::on_read(beast::error_code ec, std::size_t) {
 void session::handle_control(const std::string& text) {
   const control_parse_result parsed = parse_control_message(text);
   if (const auto* refused = std::get_if<control_refusal>(&parsed))
-    return offer(std::make_shared<const std::string>(reply_text(*refused)), false);
+    return offer(make_frame(reply_text(*refused), false), false);
   const auto& command = std::get<control_command>(parsed);
   if (command.kind == control_kind::subscribe) {
-    std::lock_guard lock(mutex_);
     topics_ = command.topics;
+    hub_.topics_changed(command.topics);
     // A pose still waiting from before would reach the client after the reply.
-    if (!(command.topics & topic_bit(topic::pose))) pending_pose_.reset();
+    if (!(command.topics & topic_bit(topic::pose))) ws_.next_layer().drop_pending_pose();
   }
-  offer(std::make_shared<const std::string>(reply_text(command)), false);
+  offer(make_frame(reply_text(command), false), false);
 }
 
-void session::offer(std::shared_ptr<const std::string> text, bool is_pose) {
-  std::lock_guard lock(mutex_);
-  if (closing_) return;
+void session::offer(const frame_bytes& frame, bool is_pose) {
   // The hub read the topics before offering; a subscribe in between has the last word.
   if (is_pose && !(topics_ & topic_bit(topic::pose))) return;
-  if (is_pose) {
-    if (pending_pose_) hub_.poses_replaced.fetch_add(1, std::memory_order_relaxed);
-    pending_pose_ = std::move(text);
-  } else {
-    if (queue_.size() >= hub_.settings().queue_limit) {
-      queue_.pop_front();
-      hub_.queue_dropped.fetch_add(1, std::memory_order_relaxed);
-    }
-    queue_.push_back(std::move(text));
-  }
-  if (!scheduled_) {
-    scheduled_ = true;
-    boost::asio::post(ws_.get_executor(), [self = shared_from_this()] { self->do_write(); });
-  }
+  ws_.next_layer().offer(frame, is_pose);
 }
 
-void session::do_write() {
-  {
-    std::lock_guard lock(mutex_);
-    if (!queue_.empty()) {
-      writing_ = std::move(queue_.front());
-      writing_binary_ = false;
-      queue_.pop_front();
-    } else if (pending_pose_) {
-      writing_ = std::move(pending_pose_);
-      writing_binary_ = encoding_ == pose_encoding::binary;
-      pending_pose_.reset();
-    } else {
-      scheduled_ = false;
-      return;
-    }
-  }
-  write_started_ = monotonic_now();
-  ws_.binary(writing_binary_);
-  ws_.async_write(boost::asio::buffer(*writing_),
-                  beast::bind_front_handler(&session::on_write, shared_from_this()));
-}
+double session::write_blocked_for(double now) const { return ws_.next_layer().blocked_for(now); }
 
-void session::on_write(beast::error_code ec, std::size_t) {
-  write_started_ = 0;
-  writing_.reset();
-  if (ec) {
-    std::lock_guard lock(mutex_);
-    closing_ = true;
-    return;
-  }
-  hub_.frames_sent.fetch_add(1, std::memory_order_relaxed);
-  do_write();
-}
-
-double session::write_blocked_for(double now) const {
-  const double started = write_started_.load();
-  return started > 0 ? now - started : 0;
-}
-
-void session::abort() {
-  boost::asio::post(ws_.get_executor(), [self = shared_from_this()] {
-    {
-      std::lock_guard lock(self->mutex_);
-      self->closing_ = true;
-    }
-    beast::get_lowest_layer(self->ws_).close();
-  });
-}
+void session::abort() { ws_.next_layer().close(); }
 
 void session::close_going_away() {
   boost::asio::post(ws_.get_executor(), [self = shared_from_this()] {
-    {
-      std::lock_guard lock(self->mutex_);
-      if (self->closing_) return;
-      self->closing_ = true;
-    }
     if (!self->ws_.is_open()) return;
     self->ws_.async_close(websocket::close_code::going_away, [self](beast::error_code) {});
   });
@@ -209,12 +146,7 @@ void session::close_going_away() {
 
 void session::finish(beast::error_code ec) {
   if (finished_.exchange(true)) return;
-  {
-    std::lock_guard lock(mutex_);
-    closing_ = true;
-    queue_.clear();
-    pending_pose_.reset();
-  }
+  ws_.next_layer().stop_writing();
   if (const auto fault = fault_of(ec))
     hub_.client_faulted(*fault, peer_, ec.message());
   else

@@ -154,7 +154,8 @@ paths:
                       connected: {type: integer}
                       connected_total: {type: integer}
                       frames_sent: {type: integer}
-                      poses_replaced: {type: integer}
+                      poses_replaced: {type: integer, description: "poses a slow client skipped because a newer one came (summed over clients)"}
+                      poses_coalesced: {type: integer, description: "poses replaced by a newer one before the stream's fan-out took them (skipped by every client)"}
                       queue_dropped: {type: integer}
                       stalled_closed: {type: integer}
                   rest_queue:

@@ -130,9 +130,13 @@ void add_builtin_routes(daemon_state& d, http::route_table& routes) {
         }
         if (ws::hub* h = d.find_hub(name)) {
           const auto s = h->stats();
-          body["clients"] = {{"connected", s.clients},           {"connected_total", s.connected_total},
-                             {"frames_sent", s.frames_sent},     {"poses_replaced", s.poses_replaced},
-                             {"queue_dropped", s.queue_dropped}, {"stalled_closed", s.stalled_closed}};
+          body["clients"] = {{"connected", s.clients},
+                             {"connected_total", s.connected_total},
+                             {"frames_sent", s.frames_sent},
+                             {"poses_replaced", s.poses_replaced},
+                             {"poses_coalesced", s.poses_coalesced},
+                             {"queue_dropped", s.queue_dropped},
+                             {"stalled_closed", s.stalled_closed}};
         }
         if (auto it = d.rest_queues.find(name); it != d.rest_queues.end())
           body["rest_queue"] = {{"pending", it->second->pending()},
@@ -371,6 +375,7 @@ int serve(const serve_options& options) {
   for (auto& h : d.hubs) h->close_all();
   d.editor->stop();
   for (auto& p : d.pipelines) p->stop();
+  for (auto& h : d.hubs) h->stop();  // what the pipelines emitted last is written
   // Give clients a moment to take their close frames, then stop the network threads.
   while (d.server->stats().connections > 0 && monotonic_now() - t0 < 0.5)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));

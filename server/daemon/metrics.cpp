@@ -157,6 +157,24 @@ std::string render_metrics(const registry::registry& reg,
           labels, static_cast<double>(s.stalled_closed));
     e.add("marionette_ws_messages_encoded_total", "counter",
           "Stream messages encoded (once for all clients).", labels, static_cast<double>(s.messages_encoded));
+    e.add("marionette_ws_writes_total", "counter",
+          "Frames written whole, by how: at once on the fan-out thread, or after waiting for a full socket.",
+          labels + ",path=\"direct\"", static_cast<double>(s.direct_writes));
+    e.add("marionette_ws_writes_total", "counter",
+          "Frames written whole, by how: at once on the fan-out thread, or after waiting for a full socket.",
+          labels + ",path=\"waited\"", static_cast<double>(s.waited_writes));
+    e.add("marionette_ws_poses_coalesced_total", "counter",
+          "Poses replaced in the hub's queue by a newer one before the fan-out took them.", labels,
+          static_cast<double>(s.poses_coalesced));
+    e.add("marionette_ws_fanout_dropped_total", "counter",
+          "Messages other than poses dropped from the hub's full queue.", labels,
+          static_cast<double>(s.fanout_dropped));
+    e.add_histogram("marionette_ws_handoff_seconds",
+                    "From a message leaving the pipeline to the hub's fan-out taking it.", labels,
+                    s.handoff_seconds);
+    e.add_histogram("marionette_ws_fanout_seconds",
+                    "Encoding a message once and writing it to every subscribed client.", labels,
+                    s.fanout_seconds);
     for (unsigned i = 0; i < ws::client_fault_kinds; ++i)
       e.add("marionette_ws_client_faults_total", "counter",
             "WebSocket clients closed for what they sent, per reason.",

@@ -220,14 +220,16 @@ TEST_F(Recording, APoseRecordingReplayedGivesTheSamePoses) {
     const double waited = std::chrono::duration<double>(got[i].at - sent).count();
     EXPECT_GE(waited, (r["t"].get<double>() - first_t) / rate) << "seq " << seq;
   }
-  // Every frame either reached the client or was replaced by a newer one for it (a slow client
-  // keeps only the latest pose): none is lost otherwise. A pose handed over late is counted when
-  // it arrives, so the count may trail for a moment.
+  // Every frame either reached the client or was replaced by a newer one, for it (a slow client
+  // keeps only the latest pose) or before the fan-out took it: none is lost otherwise. A pose handed over
+  // late is counted when it arrives, so the count may trail for a moment.
   json p;
   EXPECT_TRUE(eventually([&] {
     p = http_get(d.port(), "/api/pipeline").json();
     return http_get(d.port(), "/api/replays/poses").json()["playing"] == false &&
-           got.size() + p["clients"]["poses_replaced"].get<uint64_t>() == recorded.size() - 1;
+           got.size() + p["clients"]["poses_replaced"].get<uint64_t>() +
+                   p["clients"]["poses_coalesced"].get<uint64_t>() ==
+               recorded.size() - 1;
   })) << got.size()
       << " received, " << p["clients"].dump();
   EXPECT_EQ(stage_named(p, "replay")["counters"]["emitted"], recorded.size() - 1);

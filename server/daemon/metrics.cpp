@@ -115,6 +115,9 @@ std::string render_metrics(const registry::registry& reg,
                                  : fmt::format("{},name=\"{}\",reason=\"{}\"", labels, escape(key.first),
                                                escape(key.second)),
               static_cast<double>(value));
+      e.add_histogram("marionette_stage_process_seconds",
+                      "A stage's own time per message, without the later stages it delivered to.", labels,
+                      slot->process_seconds.snapshot());
       for (const auto& [name, value] : c.gauges)
         e.add("marionette_stage_value", "gauge", "Values a stage reports, by name (such as connected).",
               fmt::format("{},name=\"{}\"", labels, escape(name)), value);

@@ -587,7 +587,15 @@ void pipeline::deliver(size_t from, const mar_message& message) {
     if (!(slot->type->accepts & mask)) continue;
     slot->counters.received.fetch_add(1, std::memory_order_relaxed);
     mar_error error{};
+    // Delivery is depth first: what the stage emits is processed inside its call, and is timed
+    // as the later stages' own.
+    const double outer_nested = nested_seconds_;
+    nested_seconds_ = 0;
+    const double started = monotonic_now();
     const mar_status status = slot->stage->process(slot->stage, &message, &error);
+    const double elapsed = monotonic_now() - started;
+    slot->process_seconds.observe(std::max(0.0, elapsed - nested_seconds_));
+    nested_seconds_ = outer_nested + elapsed;
     if (status == MAR_OK) continue;
     if (status == MAR_DROPPED) {
       slot->counters.dropped.fetch_add(1, std::memory_order_relaxed);

@@ -67,6 +67,10 @@ struct stage_slot {
   std::unique_ptr<stage_binding> binding;  // the host table of `stage`
   std::string data_dir;
   stage_counters counters;
+  // The stage's own time per message in process(), without the later stages it delivered to
+  // inside it: 1 us to 100 ms.
+  stats::histogram process_seconds{1e-6,   2.5e-6, 5e-6, 1e-5,   2.5e-5, 5e-5, 1e-4,
+                                   2.5e-4, 5e-4,   1e-3, 2.5e-3, 5e-3,   1e-2, 0.1};
   stats::fault_log health_log{10, 60.0};  // bounds the lines about health changes
   std::unique_ptr<boost::asio::steady_timer> tick_timer;
   std::vector<stage_slot*> targets;  // the live stages that take this one's messages, in order
@@ -187,6 +191,7 @@ class pipeline {
   std::atomic<uint64_t> queue_dropped_{0};
   boost::asio::steady_timer rates_timer_{io_};
   double sample_arrived_ = -1.0;  // host_t of the sensor sample being delivered; pipeline thread only
+  double nested_seconds_ = 0;     // time spent in the deliveries inside the current process()
   stats::histogram sample_to_pose_{0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005,
                                    0.01,    0.025,  0.05,    0.1,    0.25,  1};
   bool stopped_ = false;

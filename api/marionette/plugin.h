@@ -36,7 +36,7 @@ extern "C" {
 #endif
 
 #define MARIONETTE_ABI_MAJOR 1
-#define MARIONETTE_ABI_MINOR 3
+#define MARIONETTE_ABI_MINOR 4
 
 /* The one symbol a module exports. */
 #define MARIONETTE_ENTRY_SYMBOL "marionette_plugin_entry"
@@ -218,6 +218,7 @@ typedef struct mar_message {
 typedef struct mar_stage mar_stage;
 typedef struct mar_host mar_host;
 typedef struct mar_stage_factory mar_stage_factory;
+typedef struct mar_http_responder mar_http_responder; /* marionette.rest/1, below */
 
 struct mar_host {
   uint32_t struct_size; /* sizeof(mar_host) of the host; check before using appended fields */
@@ -269,6 +270,35 @@ struct mar_host {
    * when the patched params fail the schema, MAR_ERROR when they could not be written; nothing
    * changed then. */
   mar_status (*save_params)(const mar_host* host, const char* params_patch_json, mar_error* error);
+
+  /* ABI 1.4. [pipeline-thread] Takes over the request being handled, so that the stage may answer
+   * it later instead of inside handle(): call it inside marionette.rest/1's handle() with the
+   * responder handle() was given. Returns a responder owned by the host, whose respond must be
+   * called exactly once, later, from any thread ([any-thread]); the host frees it then. The
+   * responder given to handle() must not be used after a successful call. NULL when the request
+   * cannot be taken over (not called inside handle(), or not the responder of the host's request):
+   * answer inside handle() then, as before 1.4. A stage that defers a request must answer it before
+   * its stop() returns. Used to answer an edit once its write is durable (sdk::write_behind). */
+  const mar_http_responder* (*defer_response)(const mar_host* host, const mar_http_responder* responder);
+
+  /* ABI 1.4. [any-thread] Runs fn(data) on the pipeline thread, after what is queued there already
+   * (messages, ticks, REST requests), and between two of them. MAR_OK: fn will run exactly once.
+   * MAR_ERROR: the pipeline is not running (not started yet, or stopping): fn will not run, and
+   * data is the caller's again. */
+  mar_status (*post)(const mar_host* host, void (*fn)(void* data), void* data);
+
+  /* ABI 1.4. [pipeline-thread] save_params without waiting for the disk: the patched params are
+   * checked against the stage's schema now (MAR_BAD_PARAMS, error names the field; nothing changed
+   * and done is not called), then the overlay is written on another thread and MAR_OK returns at
+   * once. done(data, status, message) is called exactly once, [any-thread], when the write is
+   * durable (MAR_OK, message "") or has failed (MAR_ERROR; message names the file and the reason,
+   * and the host's params are as before). A later save queued while an earlier one's write fails
+   * is refused too (MAR_ERROR): it was made on top of a change that is not kept. The stage applies
+   * its change after done's MAR_OK, as it does after save_params' MAR_OK. The host's params (GET
+   * /api/pipeline) show the patch once it is durable. */
+  mar_status (*save_params_async)(const mar_host* host, const char* params_patch_json,
+                                  void (*done)(void* data, mar_status status, const char* message),
+                                  void* data, mar_error* error);
 };
 
 /* ---------------------------------------------------------------------------------------------
@@ -366,12 +396,13 @@ typedef struct mar_http_request {
   const char* const* param_values; /* percent-decoded */
 } mar_http_request;
 
-typedef struct mar_http_responder {
+struct mar_http_responder {
   void* context;
   /* [pipeline-thread] Answer the request; call exactly once, inside handle(). body need not be
-   * NUL-terminated. Errors use the body {"error": "...", "detail": ...}. */
+   * NUL-terminated. Errors use the body {"error": "...", "detail": ...}. A responder returned by
+   * mar_host.defer_response (ABI 1.4) is [any-thread] instead, and answered later. */
   void (*respond)(void* context, int status, const char* content_type, const char* body, size_t body_size);
-} mar_http_responder;
+};
 
 typedef struct mar_rest_route {
   const char* method;   /* "GET", "POST", "PUT", "DELETE" */

@@ -22,6 +22,7 @@
 #include <marionette/plugin.h>
 #include <marionette/atomic_file.hpp>
 #include <marionette/json_limits.hpp>
+#include <marionette/write_behind.hpp>
 
 #include <algorithm>
 #include <cstddef>
@@ -31,6 +32,7 @@
 #include <functional>
 #include <initializer_list>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
@@ -131,6 +133,76 @@ class host_ref {
     }
   }
 
+  // See mar_host.save_params_async (ABI 1.4): checks the patch now (throws sdk::error with
+  // MAR_BAD_PARAMS naming the field), writes it on the host's writer thread and calls
+  // done(MAR_OK, "") once durable, or done(MAR_ERROR, "<file>: <reason>") [any-thread]. A host
+  // older than 1.4 keeps the patch with save_params before this returns and calls done at once.
+  void save_params_async(const nlohmann::json& patch,
+                         std::function<void(mar_status, const std::string&)> done) const {
+    if (!has(offsetof(mar_host, save_params_async), host_->save_params_async)) {
+      mar_status status = MAR_OK;
+      std::string why;
+      try {
+        save_params(patch);
+      } catch (const sdk::error& e) {
+        if (e.code() == MAR_BAD_PARAMS) throw;
+        status = e.code();
+        why = e.what();
+      }
+      done(status, why);
+      return;
+    }
+    using callback = std::function<void(mar_status, const std::string&)>;
+    auto* held = new callback(std::move(done));
+    mar_error e{};
+    const std::string text = patch.dump();
+    const mar_status s = host_->save_params_async(
+        host_, text.c_str(),
+        [](void* data, mar_status status, const char* message) {
+          std::unique_ptr<callback> fn(static_cast<callback*>(data));
+          try {
+            (*fn)(status, message ? message : "");
+          } catch (...) {
+          }
+        },
+        held, &e);
+    if (s != MAR_OK) {
+      delete held;
+      e.message[sizeof e.message - 1] = 0;
+      throw sdk::error(s, e.message[0] ? e.message : "the host did not keep the params");
+    }
+  }
+
+  // Whether the host can answer a REST request later and run work on the pipeline thread (ABI 1.4).
+  bool defers_responses() const {
+    return has(offsetof(mar_host, defer_response), host_->defer_response) &&
+           has(offsetof(mar_host, post), host_->post);
+  }
+  // See mar_host.defer_response; nullptr when the host cannot (older than 1.4, or refused).
+  const mar_http_responder* defer_response(const mar_http_responder* responder) const {
+    if (!has(offsetof(mar_host, defer_response), host_->defer_response)) return nullptr;
+    return host_->defer_response(host_, responder);
+  }
+  // See mar_host.post: runs fn on the pipeline thread; false (fn not run) when the pipeline is not
+  // running or the host is older than ABI 1.4. [any-thread]
+  bool post(std::function<void()> fn) const {
+    if (!has(offsetof(mar_host, post), host_->post)) return false;
+    auto* held = new std::function<void()>(std::move(fn));
+    const mar_status s = host_->post(
+        host_,
+        [](void* data) {
+          std::unique_ptr<std::function<void()>> f(static_cast<std::function<void()>*>(data));
+          try {
+            (*f)();
+          } catch (...) {
+          }
+        },
+        held);
+    if (s == MAR_OK) return true;
+    delete held;
+    return false;
+  }
+
   template <class Extension>
   const Extension* peer(const char* ext_id, mar_stage** peer_stage = nullptr) const {
     return static_cast<const Extension*>(host_->peer_extension(host_, ext_id, peer_stage));
@@ -146,6 +218,11 @@ class host_ref {
     m.type = type;
     m.as.any = data;
     return m;
+  }
+  // Whether the host's table has the appended field at `offset` (of the size of `field`), set.
+  template <class Field>
+  bool has(std::size_t offset, const Field& field) const {
+    return host_->struct_size >= offset + sizeof field && field != nullptr;
   }
   const mar_host* host_;
 };
@@ -254,7 +331,11 @@ class rest_service {
 
   // Runs the handler of route; never throws. A failure that is not the client's is logged in
   // full through `host` and answered without the details a web page should not learn (paths).
-  http_response dispatch(uint32_t route, const mar_http_request& raw, const host_ref& host) const noexcept {
+  // The writes the handler queued on a write_behind go into `tickets` (when given), for the reply
+  // to wait for.
+  http_response dispatch(uint32_t route, const mar_http_request& raw, const host_ref& host,
+                         std::vector<write_ticket_ptr>* tickets = nullptr) const noexcept {
+    detail::handler_tickets_scope scope(tickets);
     try {
       if (route >= entries_.size()) return http_response::error(404, "no such route");
       http_request request{raw.method, raw.target, {raw.body, raw.body_size}, raw.content_type, {}};
@@ -320,10 +401,28 @@ class stage {
 
   host_ref host() const { return host_; }
   rest_service& rest() { return rest_; }
+  // The stage's writer of durable files (write_behind.hpp), made at the first call: a thread of its
+  // own with a host of ABI 1.4 or later (a REST reply then waits for the writes its handler
+  // queued, and a failure's revert runs on the pipeline thread), inline with an older one. The
+  // SDK drains it after stop() and before the stage is destroyed, so every write queued is done.
+  write_behind& writer() {
+    if (!writer_) {
+      const host_ref h = host_;
+      writer_ = h.defers_responses() ? std::make_unique<write_behind>(
+                                           [h](std::function<void()> fn) { return h.post(std::move(fn)); })
+                                     : std::make_unique<write_behind>();
+    }
+    return *writer_;
+  }
+  // Waits for every write queued and stops the writer (the SDK calls it). [main-thread]
+  void drain_writes() {
+    if (writer_) writer_->drain();
+  }
 
  private:
   host_ref host_;
   rest_service rest_;
+  std::unique_ptr<write_behind> writer_;
 };
 
 namespace detail {
@@ -353,10 +452,61 @@ mar_status guarded(mar_error* error, Fn&& fn) noexcept {
   }
 }
 
+// The reply to a request whose handler queued durable writes: sent once every one is done, as the
+// handler's response when all are durable, or a 500 naming the file and the reason.
+struct pending_reply {
+  explicit pending_reply(host_ref h) : host(h) {}
+  const mar_http_responder* responder = nullptr;
+  http_response response;
+  host_ref host;
+  std::string request_line;
+  std::mutex mutex;
+  std::size_t waiting = 0;
+  std::optional<write_failure> failure;
+
+  void done(const write_failure* f) {
+    {
+      std::lock_guard lock(mutex);
+      if (f && !failure) failure = *f;
+      if (--waiting > 0) return;
+    }
+    if (failure) {
+      try {
+        host.error(request_line + ": " + failure->message);
+      } catch (...) {
+      }
+      response = http_response::error(500, "cannot save", failure->public_message);
+    }
+    responder->respond(responder->context, response.status, response.content_type.c_str(),
+                       response.body.data(), response.body.size());
+  }
+};
+
 inline void rest_handle(mar_stage* s, uint32_t route, const mar_http_request* request,
                         const mar_http_responder* responder) {
   stage& object = *box_of(s)->object;
-  http_response r = object.rest().dispatch(route, *request, object.host());
+  std::vector<write_ticket_ptr> tickets;
+  http_response r = object.rest().dispatch(route, *request, object.host(), &tickets);
+  std::erase_if(tickets, [](const write_ticket_ptr& t) { return t->done() && !t->wait(); });
+  if (!tickets.empty()) {
+    const mar_http_responder* later = object.host().defer_response(responder);
+    if (!later) {
+      // A host that refuses to defer: the reply waits here (the reverts of a failure run here too).
+      for (const auto& t : tickets)
+        if (auto f = object.writer().wait_here(t)) {
+          object.host().error(std::string(request->method) + " " + request->target + ": " + f->message);
+          r = http_response::error(500, "cannot save", f->public_message);
+        }
+    } else {
+      auto reply = std::make_shared<pending_reply>(object.host());
+      reply->responder = later;
+      reply->response = std::move(r);
+      reply->request_line = std::string(request->method) + " " + request->target;
+      reply->waiting = tickets.size();
+      for (const auto& t : tickets) t->then([reply](const write_failure* f) { reply->done(f); });
+      return;
+    }
+  }
   responder->respond(responder->context, r.status, r.content_type.c_str(), r.body.data(), r.body.size());
 }
 
@@ -387,15 +537,19 @@ inline void tick_thunk(mar_stage* s, double now) {
 inline void stop_thunk(mar_stage* s) {
   mar_error error{};
   stage& object = *box_of(s)->object;
-  if (guarded(&error, [&] {
-        object.stop();
-        return MAR_OK;
-      }) == MAR_OK)
-    return;
+  const mar_status stopped = guarded(&error, [&] {
+    object.stop();
+    return MAR_OK;
+  });
+  object.drain_writes();  // what stop() queued too: no acknowledged write is lost
+  if (stopped == MAR_OK) return;
   object.host().count("errors", "stop");
   object.host().error(std::string("stop failed: ") + error.message);
 }
-inline void destroy_thunk(mar_stage* s) { delete box_of(s); }
+inline void destroy_thunk(mar_stage* s) {
+  box_of(s)->object->drain_writes();  // before the stage's state, which a revert touches, goes
+  delete box_of(s);
+}
 inline const char* openapi_paths_thunk(const mar_stage* s) {
   return box_of(s)->object->rest().openapi_text();
 }

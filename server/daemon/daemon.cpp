@@ -292,10 +292,15 @@ int serve(const serve_options& options) {
   }
 
   d.editor = std::make_unique<pipeline_editor>(d.cfg, d.reg, d.pipelines, std::move(overlay));
-  for (auto& p : d.pipelines)
+  for (auto& p : d.pipelines) {
     p->set_params_saver([editor = d.editor.get()](pipeline::stage_slot& slot, const json& patch) {
       return editor->save_params(slot, patch);
     });
+    p->set_async_params_saver([editor = d.editor.get()](pipeline::stage_slot& slot, const json& patch,
+                                                        std::function<void(pipeline::save_result)> then) {
+      return editor->save_params_async(slot, patch, std::move(then));
+    });
+  }
 
   http::route_table routes;
   d.editor->add_routes(routes);

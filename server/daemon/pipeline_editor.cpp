@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <future>
+
 #include <marionette/atomic_file.hpp>
 #include <marionette/json_limits.hpp>
 
@@ -68,6 +70,7 @@ void pipeline_editor::stop() {
   }
   jobs_ready_.notify_all();
   if (thread_.joinable()) thread_.join();
+  overlay_writer_.drain();  // every kept edit is on disk, every stage's done called
 }
 
 bool pipeline_editor::enqueue(job j) {
@@ -167,17 +170,9 @@ http::response pipeline_editor::replace_and_keep(pipeline::pipeline& p, pipeline
 
   // Kept before the answer; a failed write puts the old stage back, so memory stays as the disk.
   std::string failure;
-  {
-    std::lock_guard lock(overlay_mutex_);
-    config::overlay next = overlay_;
-    change(next);
-    try {
-      config::save_overlay(file_, next);
-      overlay_ = std::move(next);
-    } catch (const sdk::storage_error& e) {
-      spdlog::error("[{}/{}] runtime edit not saved: {}", p.name(), id, e.what());
-      failure = e.public_message();
-    }
+  if (auto failed = keep_and_wait(change)) {
+    spdlog::error("[{}/{}] runtime edit not saved: {}", p.name(), id, failed->message);
+    failure = failed->public_message;
   }
   if (!failure.empty()) {
     if (const registry::stage_type* back = reg_.find(old_stage))
@@ -226,27 +221,93 @@ json pipeline_editor::sources(const std::string& pipeline, const pipeline::stage
           {"params", label_sources(effective, &edit->params, "overlay", file)}};
 }
 
-pipeline::save_result pipeline_editor::save_params(pipeline::stage_slot& slot, const json& patch) {
-  pipeline::pipeline& p = *slot.owner;
-  std::lock_guard lock(overlay_mutex_);
-  const config::stage_edit* edit = overlay_.find(p.name(), slot.config.id);
-  json params = edit ? edit->params : slot.config.file_params;
-  if (!params.is_object()) params = json::object();
-  params.merge_patch(patch);
-  json effective = params;
+void pipeline_editor::keep(const std::function<void(config::overlay&)>& change,
+                           std::function<void(const sdk::write_failure*)> done) {
+  const std::lock_guard order(order_mutex_);
+  std::string text;
+  std::shared_ptr<const config::overlay> previous;
+  {
+    const std::lock_guard lock(overlay_mutex_);
+    config::overlay next = overlay_;
+    change(next);
+    text = next.to_json().dump(2) + "\n";
+    previous = std::make_shared<const config::overlay>(std::exchange(overlay_, std::move(next)));
+  }
+  sdk::write_ticket_ptr ticket;
+  try {
+    ticket = overlay_writer_.write(file_, std::move(text), [this, previous] {
+      const std::lock_guard lock(overlay_mutex_);
+      overlay_ = *previous;
+    });
+  } catch (const sdk::storage_error& e) {  // written inline (the editor has stopped): reverted
+    const sdk::write_failure failure{e.what(), e.public_message()};
+    done(&failure);
+    return;
+  }
+  ticket->then(std::move(done));
+}
+
+std::optional<sdk::write_failure> pipeline_editor::keep_and_wait(
+    const std::function<void(config::overlay&)>& change) {
+  std::promise<std::optional<sdk::write_failure>> outcome;
+  keep(change, [&outcome](const sdk::write_failure* f) {
+    outcome.set_value(f ? std::optional<sdk::write_failure>(*f) : std::nullopt);
+  });
+  return outcome.get_future().get();
+}
+
+pipeline::save_result pipeline_editor::patched_params(const pipeline::stage_slot& slot, const json& patch,
+                                                      json& file_params) const {
+  const config::stage_edit* edit = overlay_.find(slot.owner->name(), slot.config.id);
+  file_params = edit ? edit->params : slot.config.file_params;
+  if (!file_params.is_object()) file_params = json::object();
+  file_params.merge_patch(patch);
+  json effective = file_params;
   if (auto e = config::validate(slot.type->schema, effective, "params"))
     return {MAR_BAD_PARAMS, fmt::format("{}: {}", e->path, e->message), {}};
   config::resolve_path_params(slot.type->schema, effective, config::config_folder(cfg_.file));
-  config::overlay next = overlay_;
-  next.pipelines[p.name()][slot.config.id] = {slot.config.stage, params, config::utc_now()};
-  try {
-    config::save_overlay(file_, next);
-  } catch (const sdk::storage_error& e) {
-    spdlog::error("[{}/{}] params not saved: {}", p.name(), slot.config.id, e.what());
-    return {MAR_ERROR, e.public_message(), {}};
-  }
-  overlay_ = std::move(next);
   return {MAR_OK, {}, std::move(effective)};
+}
+
+pipeline::save_result pipeline_editor::save_params(pipeline::stage_slot& slot, const json& patch) {
+  const std::string pipeline = slot.owner->name(), id = slot.config.id, stage = slot.config.stage;
+  json params;
+  pipeline::save_result checked;
+  {
+    std::lock_guard lock(overlay_mutex_);
+    checked = patched_params(slot, patch, params);
+  }
+  if (checked.status != MAR_OK) return checked;
+  // A stage of ABI 1.3 waits for the disk here; save_params_async does not.
+  if (auto failed = keep_and_wait([&](config::overlay& o) {
+        o.pipelines[pipeline][id] = {stage, params, config::utc_now()};
+      })) {
+    spdlog::error("[{}/{}] params not saved: {}", pipeline, id, failed->message);
+    return {MAR_ERROR, failed->public_message, {}};
+  }
+  return checked;
+}
+
+pipeline::save_result pipeline_editor::save_params_async(pipeline::stage_slot& slot, const json& patch,
+                                                         std::function<void(pipeline::save_result)> then) {
+  const std::string pipeline = slot.owner->name(), id = slot.config.id, stage = slot.config.stage;
+  json params;
+  pipeline::save_result checked;
+  {
+    std::lock_guard lock(overlay_mutex_);
+    checked = patched_params(slot, patch, params);
+  }
+  if (checked.status != MAR_OK) return checked;
+  keep(
+      [&](config::overlay& o) {
+        o.pipelines[pipeline][id] = {stage, params, config::utc_now()};
+      },
+      [pipeline, id, effective = checked.params, then = std::move(then)](const sdk::write_failure* f) {
+        if (!f) return then({MAR_OK, {}, effective});
+        spdlog::error("[{}/{}] params not saved: {}", pipeline, id, f->message);
+        then({MAR_ERROR, f->public_message, {}});
+      });
+  return {MAR_OK, {}, {}};
 }
 
 void pipeline_editor::add_routes(http::route_table& routes) {

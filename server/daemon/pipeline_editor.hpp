@@ -15,9 +15,12 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 #include <variant>
 #include <vector>
+
+#include <marionette/write_behind.hpp>
 
 #include "config/config.hpp"
 #include "config/overlay.hpp"
@@ -49,6 +52,12 @@ class pipeline_editor {
   // [pipeline-thread] mar_host.save_params: merges `patch` into the stage's params, validates and
   // saves them; the effective params (defaults filled) on success.
   pipeline::save_result save_params(pipeline::stage_slot& slot, const nlohmann::json& patch);
+  // [pipeline-thread] mar_host.save_params_async: checks `patch` as save_params does and answers a
+  // refusal at once; otherwise the overlay changes in memory, its file is written on the editor's
+  // writer thread, and `then` follows there with the effective params once it is durable, or the
+  // error (the overlay is as before then).
+  pipeline::save_result save_params_async(pipeline::stage_slot& slot, const nlohmann::json& patch,
+                                          std::function<void(pipeline::save_result)> then);
 
  private:
   using job = std::function<void(bool cancelled)>;
@@ -74,14 +83,27 @@ class pipeline_editor {
                            const nlohmann::json& params);
   http::response back_to_file(pipeline::pipeline& p, const std::string& id);
   nlohmann::json stage_answer(pipeline::pipeline& p, const std::string& id) const;
+  // Applies `change` to the overlay in memory and queues the overlay file's write; `done` follows
+  // once it is durable (nullptr) or failed (the overlay in memory is put back first). Writes are
+  // queued in the order of the changes.
+  void keep(const std::function<void(config::overlay&)>& change,
+            std::function<void(const sdk::write_failure*)> done);
+  // keep(), waiting for the write; the failure, or nullopt. Not on the writer's thread.
+  std::optional<sdk::write_failure> keep_and_wait(const std::function<void(config::overlay&)>& change);
+  // The params a stage's patch gives, checked; or the refusal. Under overlay_mutex_.
+  pipeline::save_result patched_params(const pipeline::stage_slot& slot, const nlohmann::json& patch,
+                                       nlohmann::json& file_params) const;
 
   const config::daemon_config& cfg_;
   const registry::registry& reg_;
   const std::vector<std::unique_ptr<pipeline::pipeline>>& pipelines_;
   const std::filesystem::path file_;
 
-  mutable std::mutex overlay_mutex_;  // the overlay in memory and on disk; never held while waiting
+  std::mutex order_mutex_;            // held from a change of the overlay to its write's queueing
+  mutable std::mutex overlay_mutex_;  // the overlay in memory; never held while waiting
   config::overlay overlay_;
+  // Writes the overlay file off the threads that change it; a failure's revert runs on its thread.
+  sdk::write_behind overlay_writer_{[](std::function<void()>) { return false; }};
 
   std::mutex jobs_mutex_;
   std::condition_variable jobs_ready_;

@@ -14,20 +14,56 @@ namespace beast_http = boost::beast::http;
 
 namespace {
 
+http::response stage_response(int status, const char* content_type, const char* body, size_t size) {
+  http::response res{static_cast<beast_http::status>(status), 11};
+  res.set(beast_http::field::content_type, content_type ? content_type : "application/json");
+  res.set(beast_http::field::cache_control, "no-store");
+  res.body().assign(body ? body : "", body ? size : 0);
+  res.prepare_payload();
+  return res;
+}
+
+// A request a stage took over with mar_host.defer_response: answered once, later, from any thread.
+struct deferred_answer {
+  mar_http_responder abi{};
+  http::responder respond;
+};
+
+void deferred_thunk(void* context, int status, const char* content_type, const char* body, size_t size) {
+  std::unique_ptr<deferred_answer> d(static_cast<deferred_answer*>(context));
+  d->respond(stage_response(status, content_type, body, size));
+}
+
+// The answer of a request being handled inside handle().
 struct answer {
   bool given = false;
   int status = 500;
   std::string content_type;
   std::string body;
+  const http::responder* respond = nullptr;  // the client's, for a deferral
+  bool deferred = false;
 };
 
 void respond_thunk(void* context, int status, const char* content_type, const char* body, size_t size) {
   auto& a = *static_cast<answer*>(context);
-  if (a.given) return;
+  if (a.given || a.deferred) return;
   a.given = true;
   a.status = status;
   a.content_type = content_type ? content_type : "application/json";
   a.body.assign(body ? body : "", body ? size : 0);
+}
+
+// mar_host.defer_response for the responders handle_on_pipeline_thread gives: the request's
+// http::responder moves into a deferred_answer the stage answers through.
+const mar_http_responder* defer_answer(const mar_http_responder* responder) {
+  if (!responder || responder->respond != &respond_thunk || !responder->context) return nullptr;
+  auto& a = *static_cast<answer*>(responder->context);
+  if (a.given || a.deferred || !a.respond) return nullptr;
+  a.deferred = true;
+  auto* later = new deferred_answer{{}, *a.respond};
+  later->abi.context = later;
+  later->abi.respond = &deferred_thunk;
+  return &later->abi;
 }
 
 // The stage's route `method pattern` as its current instance offers it: the instance may have been
@@ -46,13 +82,15 @@ std::pair<const mar_rest_extension*, uint32_t> current_route(const pipeline::sta
   return {nullptr, 0};
 }
 
-// Hands the request to the stage ([pipeline-thread]) and turns its answer into a response.
-http::response handle_on_pipeline_thread(pipeline::stage_slot& slot, const std::string& method_pattern,
-                                         const std::string& route_pattern, const http::request_context& ctx) {
+// Hands the request to the stage ([pipeline-thread]) and sends its answer, or leaves it to the
+// stage when it deferred it (mar_host.defer_response).
+void handle_on_pipeline_thread(pipeline::stage_slot& slot, const std::string& method_pattern,
+                               const std::string& route_pattern, const http::request_context& ctx,
+                               const http::responder& respond) {
   const auto [ext, route] = current_route(slot, method_pattern, route_pattern);
   if (!ext)
-    return http::error_response(beast_http::status::not_found, "the stage no longer serves this route",
-                                slot.config.id);
+    return respond(http::error_response(beast_http::status::not_found,
+                                        "the stage no longer serves this route", slot.config.id));
   const http::request& req = *ctx.req;
   std::vector<const char*> names, values;
   for (const auto& [k, v] : ctx.params) {
@@ -65,17 +103,14 @@ http::response handle_on_pipeline_thread(pipeline::stage_slot& slot, const std::
                      req.body().size(), content_type.c_str(), static_cast<uint32_t>(names.size()),
                      names.data(),      values.data()};
   answer a;
+  a.respond = &respond;
   mar_http_responder responder{&a, &respond_thunk};
   ext->handle(slot.stage, route, &r, &responder);
+  if (a.deferred) return;
   if (!a.given)
-    return http::error_response(beast_http::status::internal_server_error, "the stage gave no answer",
-                                slot.config.id);
-  http::response res{static_cast<beast_http::status>(a.status), 11};
-  res.set(beast_http::field::content_type, a.content_type);
-  res.set(beast_http::field::cache_control, "no-store");
-  res.body() = std::move(a.body);
-  res.prepare_payload();
-  return res;
+    return respond(http::error_response(beast_http::status::internal_server_error, "the stage gave no answer",
+                                        slot.config.id));
+  respond(stage_response(a.status, a.content_type.c_str(), a.body.data(), a.body.size()));
 }
 
 bool route_exists(const http::route_table& routes, const std::string& method, const std::string& pattern) {
@@ -150,6 +185,7 @@ bool rest_queue::enter() {
 
 void add_stage_routes(pipeline::pipeline& p, http::route_table& routes, std::shared_ptr<rest_queue> queue) {
   add_route_listing(routes);
+  p.set_response_deferrer(&defer_answer);
   for (const auto& owned : p.stages()) {
     pipeline::stage_slot* slot = owned.get();
     if (!slot->stage || !slot->stage->get_extension) continue;
@@ -192,7 +228,7 @@ void add_stage_routes(pipeline::pipeline& p, http::route_table& routes, std::sha
               const bool queued = pl->post([slot, method, stage_pattern, ctx, respond, queue, gone] {
                 queue->leave();
                 if (gone && gone->load()) return queue->abandoned();  // nobody would read the answer
-                respond(handle_on_pipeline_thread(*slot, method, stage_pattern, ctx));
+                handle_on_pipeline_thread(*slot, method, stage_pattern, ctx, respond);
               });
               if (!queued) {
                 queue->leave();

@@ -119,6 +119,49 @@ mar_status host_save_params(const mar_host* host, const char* patch_json, mar_er
   return slot.owner->save_params(slot, patch_json, error);
 }
 
+mar_status host_save_params_async(const mar_host* host, const char* patch_json,
+                                  void (*done)(void* data, mar_status status, const char* message),
+                                  void* data, mar_error* error) {
+  stage_slot& slot = slot_of(host);
+  if (!done) {
+    if (error) {
+      error->code = MAR_ERROR;
+      std::snprintf(error->message, sizeof error->message, "%s", "save_params_async needs a done function");
+    }
+    return MAR_ERROR;
+  }
+  stage_binding& binding = binding_of(host);
+  {
+    const std::lock_guard lock(binding.saves_mutex);
+    ++binding.saves_pending;
+  }
+  const auto finished = [&binding] {
+    {
+      const std::lock_guard lock(binding.saves_mutex);
+      --binding.saves_pending;
+    }
+    binding.saves_done.notify_all();
+  };
+  const mar_status status = slot.owner->save_params_async(
+      slot, patch_json,
+      [done, data, finished](mar_status s, const std::string& message) {
+        done(data, s, message.c_str());
+        finished();
+      },
+      error);
+  if (status != MAR_OK) finished();
+  return status;
+}
+
+const mar_http_responder* host_defer_response(const mar_http_responder* responder, const mar_host* host) {
+  return slot_of(host).owner->defer_response(responder);
+}
+
+mar_status host_post(const mar_host* host, void (*fn)(void* data), void* data) {
+  if (!fn) return MAR_ERROR;
+  return slot_of(host).owner->post([fn, data] { fn(data); }) ? MAR_OK : MAR_ERROR;
+}
+
 bool message_type_known(mar_message_type t) { return t >= MAR_MSG_IMU && t <= MAR_MSG_POSE; }
 
 }  // namespace
@@ -158,6 +201,11 @@ pipeline::created pipeline::create_instance(stage_slot& slot, const registry::st
   host.peer_extension = &host_peer_extension;
   host.health = &host_health;
   host.save_params = &host_save_params;
+  host.defer_response = [](const mar_host* h, const mar_http_responder* r) {
+    return host_defer_response(r, h);
+  };
+  host.post = &host_post;
+  host.save_params_async = &host_save_params_async;
   host.data_dir = slot.data_dir.c_str();
   host.stage_id = slot.config.id.c_str();
   host.pipeline_name = config_.name.c_str();
@@ -364,10 +412,15 @@ void pipeline::stop() {
       drained.set_value();
     });
     drained.get_future().wait();
-    running_ = false;
+    {
+      const std::lock_guard lock(post_mutex_);
+      running_ = false;
+    }
     work_.reset();
     if (thread_.joinable()) thread_.join();
   }
+  for (stage_slot* slot : chain_)
+    if (slot->binding) slot->binding->wait_for_saves();  // a stage's done calls come before its stop
   for (stage_slot* slot : chain_)
     if (slot->status != stage_status::stopped && slot->stage->stop) {
       slot->stage->stop(slot->stage);
@@ -384,6 +437,7 @@ void pipeline::stop() {
 }
 
 bool pipeline::post(std::function<void()> fn) {
+  const std::lock_guard lock(post_mutex_);
   if (!running_) return false;
   asio::post(io_, std::move(fn));
   return true;
@@ -406,6 +460,34 @@ mar_status pipeline::save_params(stage_slot& slot, const char* patch_json, mar_e
   if (saved.status != MAR_OK) return refuse(saved.status, saved.message);
   const std::lock_guard lock(layout_mutex_);
   slot.params = std::move(saved.params);
+  return MAR_OK;
+}
+
+mar_status pipeline::save_params_async(stage_slot& slot, const char* patch_json, params_done done,
+                                       mar_error* error) {
+  const auto refuse = [error](mar_status code, const std::string& why) {
+    if (error) {
+      error->code = code;
+      std::snprintf(error->message, sizeof error->message, "%s", why.c_str());
+    }
+    return code;
+  };
+  if (!io_.get_executor().running_in_this_thread())
+    return refuse(MAR_ERROR, "save_params_async is a pipeline-thread call");
+  if (!async_params_saver_) return refuse(MAR_ERROR, "this host does not keep params");
+  const json patch = sdk::parse_json_or_discarded(patch_json ? patch_json : "");
+  if (!patch.is_object()) return refuse(MAR_BAD_PARAMS, "the patch must be a JSON object");
+  // The effective params become the slot's once durable, if the same instance is still there.
+  const mar_stage* instance = slot.stage;
+  save_result queued =
+      async_params_saver_(slot, patch, [this, &slot, instance, done = std::move(done)](save_result saved) {
+        if (saved.status == MAR_OK) {
+          const std::lock_guard lock(layout_mutex_);
+          if (slot.stage == instance) slot.params = std::move(saved.params);
+        }
+        done(saved.status, saved.message);
+      });
+  if (queued.status != MAR_OK) return refuse(queued.status, queued.message);
   return MAR_OK;
 }
 
@@ -534,6 +616,7 @@ std::optional<replace_error> pipeline::replace_stage(
     }
   }
   created previous = swap_in(made, type, params);
+  if (previous.binding) previous.binding->wait_for_saves();  // its done calls come before its stop
   if (previous.stage) {
     if (!is_sensor && previous.stage->stop) previous.stage->stop(previous.stage);
     if (previous.stage->destroy) previous.stage->destroy(previous.stage);

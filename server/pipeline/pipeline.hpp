@@ -18,6 +18,7 @@
 #include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
+#include <condition_variable>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -54,6 +55,14 @@ struct stage_binding {
   mar_host host{};
   stage_slot* slot = nullptr;
   const registry::stage_type* type = nullptr;
+  // save_params_async calls whose done has not been called yet: the instance is not stopped before.
+  std::mutex saves_mutex;
+  std::condition_variable saves_done;
+  std::size_t saves_pending = 0;
+  void wait_for_saves() {
+    std::unique_lock lock(saves_mutex);
+    saves_done.wait(lock, [&] { return saves_pending == 0; });
+  }
 };
 
 // One configured stage and its place in the chain.
@@ -124,12 +133,29 @@ class pipeline {
     params_saver_ = std::move(fn);
   }
   mar_status save_params(stage_slot& slot, const char* patch_json, mar_error* error);
+  // mar_host.save_params_async (ABI 1.4): the saver checks the patch and queues its write,
+  // returning MAR_BAD_PARAMS (nothing changed, `then` never called) or MAR_OK; `then` follows, from
+  // any thread, once the write is durable (with the effective params) or failed. Without one set,
+  // a stage's call is answered MAR_ERROR.
+  using params_done = std::function<void(mar_status, const std::string&)>;
+  using async_params_saver = std::function<save_result(stage_slot&, const nlohmann::json& patch,
+                                                       std::function<void(save_result)> then)>;
+  void set_async_params_saver(async_params_saver fn) { async_params_saver_ = std::move(fn); }
+  mar_status save_params_async(stage_slot& slot, const char* patch_json, params_done done, mar_error* error);
+  // mar_host.defer_response (ABI 1.4): turns the responder of the REST request being handled into
+  // one that may be answered later from any thread; set by whoever hands requests to the stages.
+  using response_deferrer = std::function<const mar_http_responder*(const mar_http_responder*)>;
+  void set_response_deferrer(response_deferrer fn) { deferrer_ = std::move(fn); }
+  const mar_http_responder* defer_response(const mar_http_responder* responder) const {
+    return deferrer_ && io_.get_executor().running_in_this_thread() ? deferrer_(responder) : nullptr;
+  }
   // Called on the pipeline thread about once a second (a live view's refresh).
   void set_second_hook(std::function<void()> fn) { each_second_ = std::move(fn); }
   // Held by readers of the slots' type, params, status and stage off the pipeline thread.
   std::unique_lock<std::mutex> lock_layout() const { return std::unique_lock(layout_mutex_); }
 
-  // Runs fn on the pipeline thread. false (and fn not run) when the pipeline is not running.
+  // Runs fn on the pipeline thread. false (and fn not run) when the pipeline is not running; once
+  // accepted, fn runs (stop() lets the thread run what was posted before it ends).
   bool post(std::function<void()> fn);
   bool running() const { return running_.load(); }
 
@@ -175,11 +201,14 @@ class pipeline {
   observer observer_;
   std::function<void(const stage_slot&)> replaced_;
   std::function<save_result(stage_slot&, const nlohmann::json&)> params_saver_;
+  async_params_saver async_params_saver_;
+  response_deferrer deferrer_;
+  std::mutex post_mutex_;  // post() against stop(): what was accepted runs before the thread ends
   std::function<void()> each_second_;
   mutable std::mutex layout_mutex_;
   nlohmann::json edges_ = nlohmann::json::array();  // set by wire(), under layout_mutex_
 
-  boost::asio::io_context io_{1};
+  mutable boost::asio::io_context io_{1};
   std::unique_ptr<boost::asio::executor_work_guard<boost::asio::io_context::executor_type>> work_;
   std::thread thread_;
   std::atomic<bool> running_{false};

@@ -33,8 +33,8 @@ TEST(Registry, EachBrokenModuleGetsItsStatus) {
   } cases[] = {
       {"broken_no_entry.so", module_status::missing_entry,
        "the module does not export marionette_plugin_entry"},
-      {"broken_newer_minor.so", module_status::incompatible_abi, "built for ABI 1.4, host has 1.3"},
-      {"broken_other_major.so", module_status::incompatible_abi, "built for ABI 2.0, host has 1.3"},
+      {"broken_newer_minor.so", module_status::incompatible_abi, "built for ABI 1.5, host has 1.4"},
+      {"broken_other_major.so", module_status::incompatible_abi, "built for ABI 2.0, host has 1.4"},
       {"broken_init_fails.so", module_status::init_failed, "init() returned false"},
       {"broken_no_factory.so", module_status::no_factory,
        "get_factory(\"marionette.stage-factory/1\") returned nothing"},

@@ -83,7 +83,10 @@ bool complementary_stage::save_bias() {
   const vec3 b = engine_.gyro_bias();
   const nlohmann::json j = {{"bias_rads", {b[0], b[1], b[2]}}, {"sigma_rads", engine_.gyro_bias_sigma()}};
   try {
-    sdk::write_file_atomically(bias_file_, j.dump() + "\n");
+    // Off the pipeline thread with a host of ABI 1.4 (at the end of a rest, between two samples).
+    writer().write(bias_file_, j.dump() + "\n", [this] {
+      host().warn("cannot save the gyro bias to " + bias_file_.string() + " (the daemon's log says why)");
+    });
     ++saves_;
     return true;
   } catch (const std::exception& e) {

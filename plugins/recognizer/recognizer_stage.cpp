@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 namespace marionette::recognizer {
 
@@ -166,13 +167,30 @@ void recognizer_stage::keep_unreadable_store() {
 }
 
 void recognizer_stage::commit(std::vector<gesture_class> next) {
-  try {
-    file_.save(next);
-  } catch (...) {
-    file_.forget_all();  // the kept texts may be next's; the next save writes them all afresh
-    throw;
+  // The whole file is made here, on the pipeline thread; the writer thread only writes it.
+  std::string text;
+  if (!file_.path().empty()) {
+    try {
+      text = file_.text(next);
+    } catch (...) {
+      file_.forget_all();  // the kept texts may be next's; the next save writes them all afresh
+      throw;
+    }
   }
-  classes_ = std::move(next);
+  auto previous = std::make_shared<std::vector<gesture_class>>(std::exchange(classes_, std::move(next)));
+  classes_changed();
+  if (file_.path().empty()) return;
+  // A write that fails puts the classes back as they are on disk (on the pipeline thread; inline,
+  // before write() throws), and the request that made the change is answered 500.
+  writer().write(file_.path(), std::move(text), [this, previous] {
+    classes_ = std::move(*previous);
+    file_.forget_all();  // the kept texts may be of the reverted classes
+    classes_changed();
+    host().warn(fmt::format("{}: an edit was not saved and is undone", file_.path().string()));
+  });
+}
+
+void recognizer_stage::classes_changed() {
   live_->classes_changed();
   host().gauge("templates", static_cast<double>(classes_.size()));
 }

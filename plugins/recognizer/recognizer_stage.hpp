@@ -44,9 +44,11 @@ class recognizer_stage final : public sdk::stage {
   // Copies the store file aside (its name ends in .unreadable-<UTC time>) before it is rewritten
   // without the entries that did not read.
   void keep_unreadable_store();
-  // Makes `next` the classes: written to the store first, so a write that fails (throws) leaves
-  // memory as the disk.
+  // Makes `next` the classes and queues the store's whole new text on the stage's writer: the
+  // request that made the change is answered once it is durable, and a write that fails puts the
+  // classes back as the disk has them.
   void commit(std::vector<gesture_class> next);
+  void classes_changed();  // the live recognizer and the gauge follow classes_
   gesture_example example_from_body(const nlohmann::json& body, const std::string& path,
                                     std::size_t index) const;
   gesture_class& find_class(const std::string& name);

@@ -66,6 +66,9 @@ ica_stage::ica_stage(sdk::host_ref host, const nlohmann::json& params)
       idle_clip_(params.value("idle_clip", std::string())),
       puppet_reference_(params.value("reset_blend", 0.3)) {
   player_.set_settings({params.value("return_time", 0.5), params.value("blend_in_time", 0.15)});
+  // Edits are durable before their replies go out, written off the pipeline thread.
+  database_.use_writer(writer());
+  mappings_.use_writer(writer());
   host.declare("synthesized");
   host.declare("unmapped_gestures");
   host.declare("plain_playback", {"no_gesture_components"});

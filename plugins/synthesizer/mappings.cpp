@@ -161,7 +161,8 @@ void mapping_store::seed(const std::string& seed_file, const motion_database& cl
     }
   }
   mappings_ = std::move(seeded);
-  save();
+  if (!file_.empty())
+    sdk::write_file_atomically(file_, file_text());  // at creation, not on the pipeline thread
 }
 
 const mapping* mapping_store::find(const std::string& id) const {
@@ -186,23 +187,13 @@ std::string mapping_store::next_id() const {
 void mapping_store::put(mapping m) {
   auto previous = mappings_;
   mappings_[m.id] = std::move(m);
-  try {
-    save();
-  } catch (...) {
-    mappings_ = std::move(previous);
-    throw;
-  }
+  save(std::move(previous));
 }
 
 bool mapping_store::remove(const std::string& id) {
   auto previous = mappings_;
   if (!mappings_.erase(id)) return false;
-  try {
-    save();
-  } catch (...) {
-    mappings_ = std::move(previous);
-    throw;
-  }
+  save(std::move(previous));
   return true;
 }
 
@@ -212,11 +203,16 @@ bool mapping_store::uses_clip(const std::string& clip) const {
   return false;
 }
 
-void mapping_store::save() const {
-  if (file_.empty()) return;
+std::string mapping_store::file_text() const {
   nlohmann::json list = nlohmann::json::array();
   for (const auto& [id, m] : mappings_) list.push_back(to_json(m));
-  sdk::write_file_atomically(file_, nlohmann::json{{"mappings", list}}.dump(2) + "\n");
+  return nlohmann::json{{"mappings", list}}.dump(2) + "\n";
+}
+
+void mapping_store::save(std::map<std::string, mapping> previous) {
+  if (file_.empty()) return;
+  auto kept = std::make_shared<std::map<std::string, mapping>>(std::move(previous));
+  writer_->write(file_, file_text(), [this, kept] { mappings_ = std::move(*kept); });
 }
 
 }  // namespace marionette::synthesizer

@@ -1,12 +1,15 @@
 // Gesture-to-motion mappings (paper 5.1): a gesture class linked to a clip, candidate joints or
 // groups, an editing operation with its alpha, and which variation features modulate what.
 // A mapping in "puppetry" mode drives its joints directly from the hand's orientation instead.
-// The store persists every change atomically as <data_dir>/mappings.json. Not thread-safe: used
-// on the pipeline thread only.
+// The store persists every change atomically as <data_dir>/mappings.json, through a write_behind
+// (the stage's writer: the change is in memory at once, durable a little later, and undone if its
+// write fails). Not thread-safe: used on the pipeline thread only.
 #pragma once
 
 #include "motion_database.hpp"
 #include "style_synthesis.hpp"
+
+#include <marionette/write_behind.hpp>
 
 #include <map>
 #include <nlohmann/json.hpp>
@@ -41,7 +44,8 @@ mapping parse_mapping(const nlohmann::json& body, const motion_database& clips);
 
 class mapping_store {
  public:
-  explicit mapping_store(std::string file = "");                // "" = not persisted
+  explicit mapping_store(std::string file = "");  // "" = not persisted
+  void use_writer(sdk::write_behind& writer) { writer_ = &writer; }
   std::vector<std::string> load(const motion_database& clips);  // problems, one per skipped mapping
   // Fills a store that has no file yet from `seed_file` (same format) and persists it; a store
   // with a file keeps it, so edits and deletions survive. Throws std::invalid_argument naming the
@@ -52,13 +56,18 @@ class mapping_store {
   const mapping* find(const std::string& id) const;
   const mapping* for_gesture(const std::string& gesture) const;  // first by id
   std::string next_id() const;
-  void put(mapping m);  // insert or replace, then persist
+  // Insert or replace, then persist; remove. A write that fails puts the mappings back as they
+  // are on disk (inline: before this throws sdk::storage_error).
+  void put(mapping m);
   bool remove(const std::string& id);
   bool uses_clip(const std::string& clip) const;
 
  private:
-  void save() const;
+  std::string file_text() const;
+  // Queues the file's new text; `previous` is what the mappings go back to if it fails.
+  void save(std::map<std::string, mapping> previous);
   std::string file_;
+  sdk::write_behind* writer_ = &sdk::inline_writer();
   std::map<std::string, mapping> mappings_;
 };
 

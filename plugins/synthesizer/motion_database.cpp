@@ -62,21 +62,36 @@ const clip_entry& motion_database::add(const std::string& name, const std::strin
   if (!valid_name(name)) throw std::invalid_argument("bad clip name (letters, digits, _ and -, at most 64)");
   const bvh_motion m = parse_bvh(text);
   retarget_result r = retarget(m, name);
-  if (origin == "uploaded" && !upload_dir_.empty())
-    sdk::write_file_atomically(fs::path(upload_dir_) / (name + ".bvh"), text);
   clip_entry e{name, origin, r.profile, static_cast<int>(m.joints.size()), std::move(r.clip)};
+  std::optional<clip_entry> previous;
+  if (auto it = clips_.find(name); it != clips_.end()) previous = std::move(it->second);
+  clips_[name] = std::move(e);
   limits_.reset();
-  return clips_[name] = std::move(e);
+  if (origin == "uploaded" && !upload_dir_.empty())
+    writer_->write(fs::path(upload_dir_) / (name + ".bvh"), text,
+                   [this, name, kept = std::make_shared<std::optional<clip_entry>>(std::move(previous))] {
+                     put_back(name, *kept);
+                   });
+  return clips_.at(name);
 }
 
 bool motion_database::remove(const std::string& name) {
   auto it = clips_.find(name);
   if (it == clips_.end()) return false;
-  if (it->second.origin == "uploaded" && !upload_dir_.empty())
-    sdk::remove_file_durably(fs::path(upload_dir_) / (name + ".bvh"));
+  auto kept = std::make_shared<std::optional<clip_entry>>(std::move(it->second));
   clips_.erase(it);
   limits_.reset();
+  if ((*kept)->origin == "uploaded" && !upload_dir_.empty())
+    writer_->remove(fs::path(upload_dir_) / (name + ".bvh"), [this, name, kept] { put_back(name, *kept); });
   return true;
+}
+
+void motion_database::put_back(const std::string& name, const std::optional<clip_entry>& previous) {
+  if (previous)
+    clips_[name] = *previous;
+  else
+    clips_.erase(name);
+  limits_.reset();
 }
 
 const clip_entry* motion_database::find(const std::string& name) const {

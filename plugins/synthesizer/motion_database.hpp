@@ -7,6 +7,8 @@
 #include "joint_limits.hpp"
 #include "retarget.hpp"
 
+#include <marionette/write_behind.hpp>
+
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -27,6 +29,9 @@ class motion_database {
  public:
   // upload_dir: where uploads are persisted ("" = not persisted).
   explicit motion_database(std::string upload_dir = "");
+  // Uploads are written (and removed) through `writer` (the stage's): a failure puts the clips
+  // back as they are on disk (inline: before add or remove throws sdk::storage_error).
+  void use_writer(sdk::write_behind& writer) { writer_ = &writer; }
 
   // Loads every *.bvh of dir and its sub-folders (by path order); returns "file: reason" for each
   // one skipped (a later file of the same name replaces an earlier one).
@@ -48,7 +53,10 @@ class motion_database {
   static nlohmann::json describe(const clip_entry& e);
 
  private:
+  // The clip `name` back as `previous` had it (nullopt: absent), after a write that failed.
+  void put_back(const std::string& name, const std::optional<clip_entry>& previous);
   std::string upload_dir_;
+  sdk::write_behind* writer_ = &sdk::inline_writer();
   std::map<std::string, clip_entry> clips_;
   mutable std::optional<joint_limits> limits_;
 };

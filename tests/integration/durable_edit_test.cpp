@@ -1,0 +1,190 @@
+// Durable edits against the real daemon with the real chain: an edit's reply comes once its write
+// is on disk (the file already holds the change when the reply arrives), poses keep flowing to a
+// WebSocket client while edits are written, and a write that fails for a real reason (a folder
+// where the store's file goes) is answered 500 naming the file, with the change undone.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "support/daemon_process.hpp"
+
+using namespace marionette::testing;
+using namespace std::chrono_literals;
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string source_dir = MARIONETTE_SOURCE_DIR;
+
+json real_chain_config() {
+  json cfg = test_config(json::array(
+      {{{"id", "sensor"},
+        {"stage", "sensor.replay"},
+        {"params",
+         {{"file", source_dir + "/data/demo/digits-replay.csv"}, {"loop", true}, {"rate", "realtime"}}}},
+       {{"id", "fusion"}, {"stage", "fusion.complementary"}, {"params", json::object()}},
+       {{"id", "recognizer"}, {"stage", "recognizer.dtw"}, {"params", json::object()}},
+       {{"id", "synthesizer"},
+        {"stage", "synthesizer.ica"},
+        {"params", {{"clips_dir", source_dir + "/data/clips"}}}}}));
+  cfg["plugin_dirs"] = {std::string(MARIONETTE_BINARY_DIR) + "/plugins"};
+  return cfg;
+}
+
+// A real example of the demo's first class, cut short.
+json demo_example() {
+  std::ifstream in(source_dir + "/data/demo/templates.json");
+  const json exported = json::parse(in);
+  const json& e = exported["classes"][0]["examples"][0];
+  json rows = json::array(), t = json::array();
+  for (size_t r = 0; r < 40 && r < e["features"].size(); ++r) {
+    rows.push_back(e["features"][r]);
+    t.push_back(e["t"][r]);
+  }
+  return {{"features", rows}, {"t", t}};
+}
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The example ids of class `name` in the store file as it is on disk now.
+std::vector<std::string> ids_on_disk(const fs::path& file, const std::string& name) {
+  std::vector<std::string> ids;
+  const json doc = json::parse(read_all(file));
+  for (const json& c : doc["classes"])
+    if (c["name"] == name)
+      for (const json& e : c["examples"]) ids.push_back(e["id"].get<std::string>());
+  return ids;
+}
+
+// Reads poses on its own thread and keeps the longest gap between two of them.
+class pose_watch {
+ public:
+  explicit pose_watch(uint16_t port) : ws_(port, "/ws?topics=pose") {
+    thread_ = std::thread([this] {
+      auto last = std::chrono::steady_clock::now();
+      while (!stop_) {
+        auto m = ws_.read_json(2s);
+        if (!m) break;
+        if ((*m)["type"] != "pose") continue;
+        const auto now = std::chrono::steady_clock::now();
+        if (poses_++ > 0) longest_gap_us_ = std::max<int64_t>(longest_gap_us_, (now - last) / 1us);
+        last = now;
+      }
+    });
+  }
+  ~pose_watch() {
+    stop_ = true;
+    thread_.join();
+  }
+  uint64_t poses() const { return poses_; }
+  std::chrono::microseconds longest_gap() const { return std::chrono::microseconds(longest_gap_us_.load()); }
+  void restart_gap() { longest_gap_us_ = 0; }
+
+ private:
+  ws_client ws_;
+  std::atomic<bool> stop_{false};
+  std::atomic<uint64_t> poses_{0};
+  std::atomic<int64_t> longest_gap_us_{0};
+  std::thread thread_;
+};
+
+TEST(DurableEdit, EachReplyComesOnceTheEditIsOnDiskWhilePosesKeepFlowing) {
+  daemon_process d(real_chain_config());
+  const fs::path store = d.dir() / "data" / "default" / "recognizer" / "templates.json";
+  const json example = demo_example();
+  ASSERT_EQ(http_request(d.port(), "POST", "/api/templates",
+                         json{{"name", "wave"}, {"examples", json::array({example, example})}}.dump())
+                .status,
+            201u);
+  pose_watch poses(d.port());
+  for (int i = 0; i < 200 && poses.poses() < 10; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_GE(poses.poses(), 10u) << "no poses before the edits";
+  poses.restart_gap();
+  const uint64_t before = poses.poses();
+  const auto started = std::chrono::steady_clock::now();
+  // Edits one after another: each reply must find its example in the file already.
+  for (int i = 0; i < 30; ++i) {
+    json body = example;
+    body["id"] = "x" + std::to_string(i);
+    const http_result r = http_request(d.port(), "POST", "/api/templates/wave/examples", body.dump());
+    ASSERT_EQ(r.status, 201u) << r.body;
+    const auto on_disk = ids_on_disk(store, "wave");
+    EXPECT_NE(std::find(on_disk.begin(), on_disk.end(), "x" + std::to_string(i)), on_disk.end())
+        << "the reply to example x" << i << " came before its write";
+  }
+  // Whole imports beside them: the set replaced, answered once written.
+  for (int i = 0; i < 5; ++i) {
+    json classes =
+        json::array({{{"name", "wave"}, {"examples", json::array({example, example})}},
+                     {{"name", "imported" + std::to_string(i)}, {"examples", json::array({example})}}});
+    const http_result r = http_request(d.port(), "POST", "/api/templates",
+                                       json{{"classes", classes}, {"replace", true}}.dump());
+    ASSERT_EQ(r.status / 100, 2u) << r.body;
+    const json doc = json::parse(read_all(store));
+    ASSERT_EQ(doc["classes"].size(), 2u);
+    EXPECT_EQ(doc["classes"][1]["name"], "imported" + std::to_string(i));
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::this_thread::sleep_for(200ms);
+  // The replay runs at the recording's rate (about 100 Hz): the poses went on through the edits.
+  EXPECT_GT(static_cast<double>(poses.poses() - before), 0.5 * 100 * seconds)
+      << poses.poses() - before << " poses in " << seconds << " s of edits";
+  EXPECT_LT(poses.longest_gap(), 250ms);
+}
+
+TEST(DurableEdit, AWriteThatFailsIsAnswered500NamingTheFileAndTheEditIsUndone) {
+  daemon_process d(real_chain_config());
+  const fs::path store = d.dir() / "data" / "default" / "recognizer" / "templates.json";
+  const json example = demo_example();
+  ASSERT_EQ(http_request(d.port(), "POST", "/api/templates",
+                         json{{"name", "wave"}, {"examples", json::array({example, example})}}.dump())
+                .status,
+            201u);
+  // A folder where the store's file goes: the rename over it fails (EISDIR), as a real fault.
+  fs::remove(store);
+  fs::create_directories(store / "in-the-way");
+  const http_result failed = http_request(d.port(), "POST", "/api/templates/wave/examples", example.dump());
+  EXPECT_EQ(failed.status, 500u) << failed.body;
+  EXPECT_EQ(failed.json(), (json{{"error", "cannot save"}, {"detail", "templates.json: Is a directory"}}));
+  // Memory is as the disk had it before: the class still has its two examples.
+  const json wave = http_get(d.port(), "/api/templates/wave").json();
+  EXPECT_EQ(wave["example_count"], 2);
+  const http_result import = http_request(
+      d.port(), "POST", "/api/templates",
+      json{{"classes", json::array({{{"name", "other"}, {"examples", json::array({example})}}})}}.dump());
+  EXPECT_EQ(import.status, 500u) << import.body;
+  EXPECT_EQ(http_get(d.port(), "/api/templates").json()["templates"].size(), 1u);
+  // The file can be written again: the next edit lands, on top of the state that was kept.
+  fs::remove_all(store);
+  const http_result again = http_request(d.port(), "POST", "/api/templates/wave/examples", example.dump());
+  ASSERT_EQ(again.status, 201u) << again.body;
+  EXPECT_EQ(ids_on_disk(store, "wave").size(), 3u);
+  EXPECT_NE(d.stderr_text().find("templates.json: Is a directory"), std::string::npos);
+}
+
+TEST(DurableEdit, AMappingEditIsOnDiskWhenItsReplyComes) {
+  daemon_process d(real_chain_config());
+  const fs::path file = d.dir() / "data" / "default" / "synthesizer" / "mappings.json";
+  for (int i = 1; i <= 10; ++i) {
+    const json body = {{"id", "m1"},        {"mode", "gesture"},      {"gesture", "digit0"},
+                       {"clip", "walk"},    {"joints", {"rightLeg"}}, {"operation", "blend"},
+                       {"alpha", i / 10.0}, {"components", 1}};
+    const http_result r = http_request(d.port(), i == 1 ? "POST" : "PUT",
+                                       i == 1 ? "/api/mappings" : "/api/mappings/m1", body.dump());
+    ASSERT_EQ(r.status / 100, 2u) << r.body;
+    const json doc = json::parse(read_all(file));
+    ASSERT_EQ(doc["mappings"].size(), 1u);
+    EXPECT_DOUBLE_EQ(doc["mappings"][0]["alpha"].get<double>(), i / 10.0);
+  }
+}
+
+}  // namespace

@@ -631,18 +631,20 @@ mar_status pipeline::emit_from(stage_binding& binding, const mar_message& messag
     source.counters.count("errors", "undeclared_message_type", 1);
     return MAR_ERROR;
   }
-  source.counters.emitted.fetch_add(1, std::memory_order_relaxed);
   if (io_.get_executor().running_in_this_thread()) {
+    source.counters.emitted.fetch_add(1, std::memory_order_relaxed);
     deliver(source.index, message);
     return MAR_OK;
   }
-  // From a source's own thread: copy and queue, bounded.
+  // From a source's own thread: copy and queue, bounded. A message the full queue refused is
+  // counted as dropped, not as emitted: a source that retries it would count it twice.
   if (pending_.fetch_add(1) >= config_.queue_limit) {
     pending_.fetch_sub(1);
     queue_dropped_.fetch_add(1);
     source.counters.count("dropped", "queue_full", 1);
     return MAR_DROPPED;
   }
+  source.counters.emitted.fetch_add(1, std::memory_order_relaxed);
   asio::post(io_, [this, index = source.index, copy = owned_message(message)]() mutable {
     pending_.fetch_sub(1);
     deliver(index, copy.view());

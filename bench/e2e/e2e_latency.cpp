@@ -7,6 +7,8 @@
 // stops reading, one that reads slowly, and clients that connect and disconnect in a loop.
 // --soak-minutes streams at 100 Hz to 100 clients with template and mapping edits, samples RSS,
 // latency and the daemon's CPU every 10 s (5 s in a soak under 5 minutes) and fails on growth.
+// --edits runs each case a second time beside an edit storm (template examples every 50 ms, a
+// whole import every second, a mapping edit every 200 ms): "beside" says "edits".
 //
 //   marionette_e2e_latency --rates 100,1000 --clients 1,100,1000 --seconds 5 --runs 3 --isolation
 #include <fmt/format.h>
@@ -36,7 +38,7 @@ namespace {
 struct round_spec {
   double rate = 100;
   int clients = 100;
-  std::string scenario = "baseline";  // baseline | stalled | slow | churn
+  std::string scenario = "baseline";  // baseline | stalled | slow | churn | edits
   std::string encoding = "json";      // json | binary (/ws?encoding=)
   std::string target() const {
     return encoding == "json" ? "/ws?topics=pose" : "/ws?topics=pose&encoding=" + encoding;
@@ -55,6 +57,7 @@ struct round_figures {
   double churn_per_s = 0;       // connect-disconnect cycles per second (churn)
   uint64_t poses_replaced = 0;  // the daemon's count, during the round
   uint64_t stalled_closed = 0;
+  uint64_t edits = 0, edits_refused = 0;  // the edit storm's (edits)
 };
 
 double percentile(std::vector<float>& v, double p) {
@@ -158,8 +161,64 @@ class client_set {
   std::unique_ptr<churn_driver> churn_;
 };
 
+std::string read_text(const fs::path& p);
+
+// The edit storm of issue 16, on its own thread beside a measured run ("edits"): an example added
+// to a template class every 50 ms, the whole demo set imported again (replace) every second, and a
+// mapping's alpha changed every 200 ms. Each edit waits for its reply, as a client would.
+class edit_storm {
+ public:
+  edit_storm(uint16_t port, const fs::path& demo) : port_(port) {
+    json set = json::parse(read_text(demo / "templates.json"));
+    const json& first = set["classes"].at(0);
+    class_ = first["name"].get<std::string>();
+    example_ = first["examples"].at(0);
+    example_.erase("id");
+    example_.erase("adapted");
+    set["replace"] = true;
+    import_ = set.dump();
+    mapping_ = json::parse(read_text(demo / "mappings.json"))["mappings"].at(0);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~edit_storm() { stop(); }
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  uint64_t edits() const { return edits_; }
+  uint64_t refused() const { return refused_; }
+
+ private:
+  void run() {
+    auto next = std::chrono::steady_clock::now();
+    for (uint64_t tick = 0; !stop_; ++tick) {
+      if (tick % 20 == 0) check(http_call(port_, "POST", "/api/templates", import_));
+      check(http_call(port_, "POST", "/api/templates/" + class_ + "/examples", example_.dump()));
+      if (tick % 4 == 0) {
+        json m = mapping_;
+        m["alpha"] = tick % 8 ? 0.6 : 0.4;
+        check(http_call(port_, "PUT", "/api/mappings/" + m["id"].get<std::string>(), m.dump()));
+      }
+      next += std::chrono::milliseconds(50);
+      std::this_thread::sleep_until(next);
+    }
+  }
+  void check(const http_reply& r) {
+    ++edits_;
+    if (r.status / 100 == 2) return;
+    if (refused_++ < 5) fmt::print(stderr, "edit refused: {} {}\n", r.status, r.body.substr(0, 200));
+  }
+
+  uint16_t port_;
+  std::string class_, import_;
+  json example_, mapping_;
+  std::atomic<bool> stop_{false};
+  std::atomic<uint64_t> edits_{0}, refused_{0};
+  std::thread thread_;
+};
+
 round_figures run_round(const daemon_under_test& daemon, sensor_feed& feed, const round_spec& spec,
-                        double seconds, int threads) {
+                        double seconds, int threads, const fs::path& demo) {
   client_set clients(daemon.http_port(), spec, threads);
   round_figures f;
   f.connected = clients.ready();
@@ -173,9 +232,16 @@ round_figures run_round(const daemon_under_test& daemon, sensor_feed& feed, cons
   const double d0 = process_cpu_seconds(daemon.pid()), c0 = own_cpu_seconds();
   const uint64_t cs0 = process_context_switches(daemon.pid());
   const uint64_t churn0 = clients.churn_cycles();
+  std::unique_ptr<edit_storm> storm;
+  if (spec.scenario == "edits") storm = std::make_unique<edit_storm>(daemon.http_port(), demo);
   const auto t0 = std::chrono::steady_clock::now();
   feed.send_block(*block);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the last poses in flight
+  if (storm) {
+    storm->stop();
+    f.edits = storm->edits();
+    f.edits_refused = storm->refused();
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   f.daemon_cpu = (process_cpu_seconds(daemon.pid()) - d0) / wall;
   f.client_cpu = (own_cpu_seconds() - c0) / wall;
@@ -369,6 +435,10 @@ int main(int argc, char** argv) {
   app.add_flag("--isolation", isolation,
                "Also 100 Hz x 100 clients beside a stalled, a slow and churning clients");
   app.add_option("--soak-minutes", soak_minutes, "Soak instead: 100 Hz to 100 clients with edits");
+  bool edits = false;
+  app.add_flag("--edits", edits,
+               "Also run each case beside an edit storm: a template example every 50 ms, a whole "
+               "template import every second, a mapping edit every 200 ms");
   app.add_option("--source-dir", source_dir, "The repository (config and demo data)")->capture_default_str();
   app.add_option("--marionette", binary,
                  "The daemon binary (default: bin/marionette beside this tool's dir)");
@@ -376,7 +446,9 @@ int main(int argc, char** argv) {
   app.add_option("--baseline-marionette", baseline_binary,
                  "A second daemon binary to compare with: each run alternates between the two (same "
                  "config), and a ratio row (test / baseline) follows each case");
-  app.add_option("--plugin-dir", plugin_dir, "Plugin directory (default: plugins/ in the build dir)");
+  app.add_option("--plugin-dir", plugin_dir,
+                 "Plugin directory for a binary with none beside it (<bin>/../plugins is used when it "
+                 "exists; default: plugins/ in the build dir)");
   app.add_option("--config", config, "Daemon config (default: bench/e2e/latency.json)");
   app.add_option("--port", port, "Connect to a running daemon's HTTP port instead of starting one");
   app.add_option("--sensor-port", sensor_port, "With --port: its sensor.tcp port");
@@ -401,8 +473,11 @@ int main(int argc, char** argv) {
     fs::current_path(source_dir);
     const auto start_subject = [&](std::string label, const fs::path& bin) {
       subject sub{std::move(label), nullptr, std::make_unique<sensor_feed>(demo / "digits-replay.csv")};
+      // Each binary with the plugins built beside it (a daemon refuses plugins of a newer ABI).
+      const fs::path beside = bin.parent_path().parent_path() / "plugins";
+      const fs::path plugins = fs::is_directory(beside) ? beside : plugin_dir;
       sub.daemon = port ? std::make_unique<daemon_under_test>(port, sensor_port, pid)
-                        : std::make_unique<daemon_under_test>(daemon_options{bin, config, plugin_dir});
+                        : std::make_unique<daemon_under_test>(daemon_options{bin, config, plugins});
       if (!port) load_demo_state(sub.daemon->http_port(), demo);
       sub.feed->connect(sub.daemon->sensor_port());
       // Warm-up: a second of samples with no client, so first-use costs are not in the figures.
@@ -422,7 +497,10 @@ int main(int argc, char** argv) {
     for (std::string e; std::getline(encoding_text, e, ',');) encoding_list.push_back(e);
     for (const std::string& e : encoding_list)
       for (double r : parse_list(rates))
-        for (double n : parse_list(client_counts)) specs.push_back({r, static_cast<int>(n), "baseline", e});
+        for (double n : parse_list(client_counts)) {
+          specs.push_back({r, static_cast<int>(n), "baseline", e});
+          if (edits) specs.push_back({r, static_cast<int>(n), "edits", e});
+        }
     if (isolation)
       for (const char* s : {"baseline", "stalled", "slow", "churn"}) specs.push_back({100, 100, s, "json"});
     if (!json_out)
@@ -434,7 +512,8 @@ int main(int argc, char** argv) {
       std::vector<std::vector<round_figures>> by_subject(subjects.size());
       for (int i = 0; i < runs; ++i)
         for (size_t k = 0; k < subjects.size(); ++k)
-          by_subject[k].push_back(run_round(*subjects[k].daemon, *subjects[k].feed, spec, seconds, threads));
+          by_subject[k].push_back(
+              run_round(*subjects[k].daemon, *subjects[k].feed, spec, seconds, threads, demo));
       std::vector<spread> p50s, p99s, cpus, switches;
       for (size_t k = 0; k < subjects.size(); ++k) {
         const auto& all = by_subject[k];
@@ -452,6 +531,10 @@ int main(int argc, char** argv) {
         std::string extra;
         if (spec.scenario == "churn") extra = fmt::format("{:.0f} conn/s", churn.median);
         if (spec.scenario == "stalled") extra = fmt::format("{} closed", all.back().stalled_closed);
+        if (spec.scenario == "edits")
+          extra = fmt::format("{} edits{}", all.back().edits,
+                              all.back().edits_refused ? fmt::format(", {} refused", all.back().edits_refused)
+                                                       : std::string());
         if (json_out) {
           std::printf("%s\n", json{{"daemon", subjects[k].label},
                                    {"rate_hz", spec.rate},
@@ -471,7 +554,9 @@ int main(int argc, char** argv) {
                                    {"client_cpu_s_per_s", ccpu.median},
                                    {"daemon_context_switches_per_s", dcs.median},
                                    {"churn_connections_per_s", churn.median},
-                                   {"poses_replaced", all.back().poses_replaced}}
+                                   {"poses_replaced", all.back().poses_replaced},
+                                   {"edits", all.back().edits},
+                                   {"edits_refused", all.back().edits_refused}}
                                   .dump()
                                   .c_str());
         } else {

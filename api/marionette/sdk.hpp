@@ -22,9 +22,11 @@
 #include <marionette/plugin.h>
 #include <marionette/atomic_file.hpp>
 #include <marionette/json_limits.hpp>
+#include <marionette/worker.hpp>
 #include <marionette/write_behind.hpp>
 
 #include <algorithm>
+#include <condition_variable>
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
@@ -134,11 +136,22 @@ class host_ref {
   }
 
   // See mar_host.save_params_async (ABI 1.4): checks the patch now (throws sdk::error with
-  // MAR_BAD_PARAMS naming the field), writes it on the host's writer thread and calls
-  // done(MAR_OK, "") once durable, or done(MAR_ERROR, "<file>: <reason>") [any-thread]. A host
-  // older than 1.4 keeps the patch with save_params before this returns and calls done at once.
-  void save_params_async(const nlohmann::json& patch,
-                         std::function<void(mar_status, const std::string&)> done) const {
+  // MAR_BAD_PARAMS naming the field) and writes it on the host's writer thread. done(MAR_OK, "")
+  // once it is durable, or done(MAR_ERROR, "<file>: <reason>"), runs on the pipeline thread, so
+  // a stage may undo there what it could not keep. Inside a REST handler the reply waits for it
+  // (a 500 naming the file when the save failed), as for a write_behind write. A host older than
+  // 1.4 keeps the patch with save_params before this returns and runs done at once.
+  write_ticket_ptr save_params_async(const nlohmann::json& patch,
+                                     std::function<void(mar_status, const std::string&)> done) const {
+    auto ticket = std::make_shared<write_ticket>();
+    const auto keep = [&ticket] {
+      if (detail::handler_tickets) detail::handler_tickets->push_back(ticket);
+      return ticket;
+    };
+    const auto settle = [ticket](mar_status status, const std::string& why) {
+      const write_failure failure{why, why};
+      ticket->settle(status == MAR_OK ? nullptr : &failure);
+    };
     if (!has(offsetof(mar_host, save_params_async), host_->save_params_async)) {
       mar_status status = MAR_OK;
       std::string why;
@@ -150,10 +163,22 @@ class host_ref {
         why = e.what();
       }
       done(status, why);
-      return;
+      settle(status, why);
+      return keep();
     }
     using callback = std::function<void(mar_status, const std::string&)>;
-    auto* held = new callback(std::move(done));
+    const host_ref self = *this;
+    auto* held =
+        new callback([self, done = std::move(done), settle](mar_status status, const std::string& why) {
+          auto finish = [done, settle, status, why] {
+            try {
+              done(status, why);
+            } catch (...) {
+            }
+            settle(status, why);
+          };
+          if (!self.post(finish)) finish();  // the pipeline thread has stopped: nothing else runs
+        });
     mar_error e{};
     const std::string text = patch.dump();
     const mar_status s = host_->save_params_async(
@@ -169,8 +194,10 @@ class host_ref {
     if (s != MAR_OK) {
       delete held;
       e.message[sizeof e.message - 1] = 0;
-      throw sdk::error(s, e.message[0] ? e.message : "the host did not keep the params");
+      const std::string why = e.message[0] ? e.message : "the host did not keep the params";
+      throw sdk::error(s, why);
     }
+    return keep();
   }
 
   // Whether the host can answer a REST request later and run work on the pipeline thread (ABI 1.4).
@@ -303,13 +330,36 @@ class rest_service {
     if (!consumes)
       consumes = method == "POST" || method == "PUT" || method == "PATCH" ? "application/json" : "";
     entries_.push_back(
-        {std::move(method), std::move(pattern), mutating, std::move(fn), std::move(*consumes)});
+        {std::move(method), std::move(pattern), mutating, std::move(fn), {}, std::move(*consumes)});
+    publish_routes();
+  }
+  // A route whose costly part needs none of the stage's state, such as reading a large body and
+  // training what it holds: `prepare` runs on the stage's worker thread (stage::worker()) and
+  // returns what is left to do on the pipeline thread with its result, which answers. Its
+  // http_error is the answer. With a host older than ABI 1.4 both run inside handle().
+  using prepared_handler = std::function<std::function<http_response()>(const http_request&)>;
+  void add_prepared(std::string method, std::string pattern, bool mutating, prepared_handler prepare,
+                    std::optional<std::string> consumes = std::nullopt) {
+    add(std::move(method), std::move(pattern), mutating, nullptr, std::move(consumes));
+    entries_.back().prepare = std::move(prepare);
+  }
+  bool prepared(uint32_t route) const { return route < entries_.size() && entries_[route].prepare; }
+  // The route's preparation, on the calling thread: what is left to run on the pipeline thread.
+  // Throws what prepare throws.
+  std::function<http_response()> prepare(uint32_t route, const http_request& request) const {
+    return entries_[route].prepare(request);
+  }
+
+ private:
+  void publish_routes() {
     routes_.clear();
     for (const auto& e : entries_)
       routes_.push_back({e.method.c_str(), e.pattern.c_str(), e.mutating ? 1 : 0, e.consumes.c_str()});
     extension_.route_count = static_cast<uint32_t>(routes_.size());
     extension_.routes = routes_.data();
   }
+
+ public:
   // Describes the routes of `pattern` for the daemon's OpenAPI document: a Path Item Object, e.g.
   // {{"get", {{"summary", "..."}, {"responses", {{"200", {{"description", "..."}}}}}}}}.
   void document(const std::string& pattern, nlohmann::json path_item) {
@@ -335,13 +385,26 @@ class rest_service {
   // to wait for.
   http_response dispatch(uint32_t route, const mar_http_request& raw, const host_ref& host,
                          std::vector<write_ticket_ptr>* tickets = nullptr) const noexcept {
+    if (route >= entries_.size()) return http_response::error(404, "no such route");
+    const http_request request = view_of(raw);
+    const entry& e = entries_[route];
+    if (e.prepare)  // here, with a host that cannot answer later
+      return run(raw, host, tickets, [&] { return e.prepare(request)(); });
+    return run(raw, host, tickets, [&] { return e.fn(request); });
+  }
+  static http_request view_of(const mar_http_request& raw) {
+    http_request request{raw.method, raw.target, {raw.body, raw.body_size}, raw.content_type, {}};
+    for (uint32_t i = 0; i < raw.param_count; ++i)
+      request.params.emplace_back(raw.param_names[i], raw.param_values[i]);
+    return request;
+  }
+  // Runs fn as a handler: never throws; what it throws becomes the answer.
+  template <class Fn>
+  static http_response run(const mar_http_request& raw, const host_ref& host,
+                           std::vector<write_ticket_ptr>* tickets, Fn&& fn) noexcept {
     detail::handler_tickets_scope scope(tickets);
     try {
-      if (route >= entries_.size()) return http_response::error(404, "no such route");
-      http_request request{raw.method, raw.target, {raw.body, raw.body_size}, raw.content_type, {}};
-      for (uint32_t i = 0; i < raw.param_count; ++i)
-        request.params.emplace_back(raw.param_names[i], raw.param_values[i]);
-      return entries_[route].fn(request);
+      return fn();
     } catch (const http_error& e) {
       return http_response::error(e.status(), e.error_text(), e.detail());
     } catch (const storage_error& e) {
@@ -361,6 +424,7 @@ class rest_service {
     std::string method, pattern;
     bool mutating;
     handler fn;
+    prepared_handler prepare;  // add_prepared's routes
     std::string consumes;
   };
   static void log_failure(const host_ref& host, const mar_http_request& raw, const char* what) noexcept {
@@ -414,14 +478,44 @@ class stage {
     }
     return *writer_;
   }
-  // Waits for every write queued and stops the writer (the SDK calls it). [main-thread]
+  // The stage's worker thread (worker.hpp), made at the first call: where a prepared REST
+  // route's costly part runs. The SDK drains it after stop() and before the stage is destroyed.
+  worker_thread& worker() {
+    std::call_once(worker_made_, [this] { worker_ = std::make_unique<worker_thread>(); });
+    return *worker_;
+  }
+  // Finishes the worker's jobs, then waits for every write queued and stops the writer (the SDK
+  // calls it). [main-thread]
   void drain_writes() {
+    if (worker_) worker_->drain();
+    {
+      // What the worker handed to the pipeline thread runs before the stage goes.
+      std::unique_lock lock(applies_mutex_);
+      applies_done_.wait(lock, [this] { return applies_pending_ == 0; });
+    }
     if (writer_) writer_->drain();
+  }
+  // A prepared route's last part, handed to the pipeline thread: counted until it has run.
+  void apply_handed_on() {
+    std::lock_guard lock(applies_mutex_);
+    ++applies_pending_;
+  }
+  void apply_finished() {
+    {
+      std::lock_guard lock(applies_mutex_);
+      --applies_pending_;
+    }
+    applies_done_.notify_all();
   }
 
  private:
   host_ref host_;
   rest_service rest_;
+  std::once_flag worker_made_;
+  std::mutex applies_mutex_;
+  std::condition_variable applies_done_;
+  int applies_pending_ = 0;
+  std::unique_ptr<worker_thread> worker_;
   std::unique_ptr<write_behind> writer_;
 };
 
@@ -482,32 +576,103 @@ struct pending_reply {
   }
 };
 
-inline void rest_handle(mar_stage* s, uint32_t route, const mar_http_request* request,
-                        const mar_http_responder* responder) {
-  stage& object = *box_of(s)->object;
-  std::vector<write_ticket_ptr> tickets;
-  http_response r = object.rest().dispatch(route, *request, object.host(), &tickets);
+// A request copied out of handle(), for a prepared route's worker: the host's strings live only
+// during the call.
+struct owned_request {
+  std::string method, target, body, content_type;
+  std::vector<std::string> names, values;
+  std::vector<const char*> name_ptrs, value_ptrs;
+  mar_http_request raw{};
+
+  explicit owned_request(const mar_http_request& r)
+      : method(r.method), target(r.target), body(r.body, r.body_size), content_type(r.content_type) {
+    for (uint32_t i = 0; i < r.param_count; ++i) {
+      names.emplace_back(r.param_names[i]);
+      values.emplace_back(r.param_values[i]);
+    }
+    for (uint32_t i = 0; i < r.param_count; ++i) {
+      name_ptrs.push_back(names[i].c_str());
+      value_ptrs.push_back(values[i].c_str());
+    }
+    raw = {method.c_str(),       target.c_str(), body.data(),      body.size(),
+           content_type.c_str(), r.param_count,  name_ptrs.data(), value_ptrs.data()};
+  }
+  owned_request(const owned_request&) = delete;
+  owned_request& operator=(const owned_request&) = delete;
+};
+
+inline void respond_now(const mar_http_responder* responder, const http_response& r) {
+  responder->respond(responder->context, r.status, r.content_type.c_str(), r.body.data(), r.body.size());
+}
+
+inline void answer_after_writes(stage& object, const mar_http_request& request,
+                                const mar_http_responder* responder, http_response r,
+                                std::vector<write_ticket_ptr> tickets, bool deferred);
+
+// A prepared route: prepare on the worker, then the rest on the pipeline thread, answered later.
+inline bool handle_prepared(stage& object, uint32_t route, const mar_http_request* request,
+                            const mar_http_responder* responder) {
+  const host_ref host = object.host();
+  if (!object.rest().prepared(route) || !host.defers_responses()) return false;
+  const mar_http_responder* later = host.defer_response(responder);
+  if (!later) return false;
+  auto owned = std::make_shared<owned_request>(*request);
+  object.worker().run([&object, route, owned, later, host] {
+    std::function<http_response()> apply;
+    const http_response refused = rest_service::run(owned->raw, host, nullptr, [&] {
+      apply = object.rest().prepare(route, rest_service::view_of(owned->raw));
+      return http_response{};
+    });
+    if (!apply) return respond_now(later, refused);
+    object.apply_handed_on();
+    const bool posted = host.post([&object, owned, later, host, apply = std::move(apply)] {
+      std::vector<write_ticket_ptr> tickets;
+      http_response r = rest_service::run(owned->raw, host, &tickets, apply);
+      answer_after_writes(object, owned->raw, later, std::move(r), std::move(tickets), true);
+      object.apply_finished();
+    });
+    if (!posted) {
+      object.apply_finished();
+      respond_now(later, http_response::error(503, "stopping", "the pipeline has stopped"));
+    }
+  });
+  return true;
+}
+
+// Answers r once the writes its handler queued are durable (a 500 naming the file when one failed).
+inline void answer_after_writes(stage& object, const mar_http_request& request,
+                                const mar_http_responder* responder, http_response r,
+                                std::vector<write_ticket_ptr> tickets, bool deferred) {
   std::erase_if(tickets, [](const write_ticket_ptr& t) { return t->done() && !t->wait(); });
   if (!tickets.empty()) {
-    const mar_http_responder* later = object.host().defer_response(responder);
+    const mar_http_responder* later = deferred ? responder : object.host().defer_response(responder);
     if (!later) {
       // A host that refuses to defer: the reply waits here (the reverts of a failure run here too).
       for (const auto& t : tickets)
         if (auto f = object.writer().wait_here(t)) {
-          object.host().error(std::string(request->method) + " " + request->target + ": " + f->message);
+          object.host().error(std::string(request.method) + " " + request.target + ": " + f->message);
           r = http_response::error(500, "cannot save", f->public_message);
         }
     } else {
       auto reply = std::make_shared<pending_reply>(object.host());
       reply->responder = later;
       reply->response = std::move(r);
-      reply->request_line = std::string(request->method) + " " + request->target;
+      reply->request_line = std::string(request.method) + " " + request.target;
       reply->waiting = tickets.size();
       for (const auto& t : tickets) t->then([reply](const write_failure* f) { reply->done(f); });
       return;
     }
   }
-  responder->respond(responder->context, r.status, r.content_type.c_str(), r.body.data(), r.body.size());
+  respond_now(responder, r);
+}
+
+inline void rest_handle(mar_stage* s, uint32_t route, const mar_http_request* request,
+                        const mar_http_responder* responder) {
+  stage& object = *box_of(s)->object;
+  if (handle_prepared(object, route, request, responder)) return;
+  std::vector<write_ticket_ptr> tickets;
+  http_response r = object.rest().dispatch(route, *request, object.host(), &tickets);
+  answer_after_writes(object, *request, responder, std::move(r), std::move(tickets), false);
 }
 
 inline mar_status start_thunk(mar_stage* s, mar_error* e) {

@@ -73,6 +73,9 @@ class write_ticket {
     std::lock_guard lock(mutex_);
     return done_;
   }
+  // For a change another writer makes durable (the host's params, host_ref::save_params_async):
+  // the same as the writer's own finish. Only the first call counts.
+  void settle(const write_failure* f) { finish(f); }
   // The failure once done (nullopt: durable). Blocks until done; on the owner's thread use
   // write_behind::wait_here() instead (a failure's revert has to run there).
   std::optional<write_failure> wait() const {

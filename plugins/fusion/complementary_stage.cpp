@@ -143,7 +143,8 @@ mar_status complementary_stage::process(const mar_message& message) {
 
 void complementary_stage::stop() { save_bias(); }
 
-std::optional<std::string> complementary_stage::apply_calibration(const nlohmann::json& values) {
+std::optional<std::string> complementary_stage::apply_calibration(calibration_kind kind,
+                                                                  const nlohmann::json& values) {
   const nlohmann::json patch = {{"calibration", values}};
   nlohmann::json next = params_;
   next.merge_patch(patch);
@@ -153,8 +154,12 @@ std::optional<std::string> complementary_stage::apply_calibration(const nlohmann
   } catch (const params_error& e) {
     return e.what();
   }
+  nlohmann::json before = params_;
   try {
-    host().save_params(patch);
+    // A REST request that made the change is answered once it is kept (or undone).
+    host().save_params_async(patch, [this, kind, before](mar_status status, const std::string& why) {
+      saved(kind, status == MAR_OK ? std::string() : why.empty() ? "not saved" : why, before);
+    });
   } catch (const sdk::error& e) {
     return e.what();
   }
@@ -163,12 +168,25 @@ std::optional<std::string> complementary_stage::apply_calibration(const nlohmann
   return std::nullopt;
 }
 
+void complementary_stage::saved(calibration_kind kind, const std::string& failure,
+                                const nlohmann::json& before) {
+  if (failure.empty()) {
+    host().info(fmt::format("{} calibration saved", to_string(kind)));
+    return;
+  }
+  // Memory as the disk: the calibration in use goes back to the one that is kept.
+  params_ = before;
+  engine_.set_preprocess(parse_fusion_params(params_).preprocess);
+  calibration_.set_applied(kind, false, "not saved: " + failure);
+  host().warn(fmt::format("{} calibration not saved, so not applied: {}", to_string(kind), failure));
+}
+
 void complementary_stage::finished(calibration_kind kind, const nlohmann::json& result) {
   if (!result.value("ok", false) || !result.contains("calibration")) {
     host().info(fmt::format("{} calibration refused: {}", to_string(kind), result.value("reason", "")));
     return;
   }
-  if (auto why = apply_calibration(result["calibration"])) {
+  if (auto why = apply_calibration(kind, result["calibration"])) {
     calibration_.set_applied(kind, false, "not applied: " + *why);
     host().warn(fmt::format("{} calibration not applied: {}", to_string(kind), *why));
     return;
@@ -176,7 +194,7 @@ void complementary_stage::finished(calibration_kind kind, const nlohmann::json& 
   // The offset now removes what the filter's own bias estimate had learned.
   if (kind == calibration_kind::gyro) engine_.restore_gyro_bias({0, 0, 0}, engine_.gyro_bias_sigma());
   calibration_.set_applied(kind, true);
-  host().info(fmt::format("{} calibration applied and saved", to_string(kind)));
+  host().info(fmt::format("{} calibration applied", to_string(kind)));
 }
 
 nlohmann::json complementary_stage::calibration_json() const {
@@ -231,7 +249,7 @@ void complementary_stage::add_routes() {
         values = {{"accel_offset", zero}, {"accel_matrix", identity}};
         break;
     }
-    if (auto why = apply_calibration(values)) throw http_error(500, "calibration not saved", *why);
+    if (auto why = apply_calibration(*kind, values)) throw http_error(500, "calibration not saved", *why);
     return http_response::json({{"calibration", params_["calibration"]}});
   });
 }

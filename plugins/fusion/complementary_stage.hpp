@@ -48,9 +48,13 @@ class complementary_stage final : public sdk::stage {
  private:
   void load_bias();
   void add_routes();
-  // Puts a calibration's values into params.calibration: saved by the host, then used from the
-  // next sample on. The reason when it could not be (nothing changed then).
-  std::optional<std::string> apply_calibration(const nlohmann::json& values);
+  // Puts a calibration's values into params.calibration, used from the next sample on, and has
+  // the host keep them (on its writer thread: the samples never wait for the disk). A save that
+  // fails puts the calibration in use back as it was. The reason when the values could not be
+  // applied (nothing changed then).
+  std::optional<std::string> apply_calibration(calibration_kind kind, const nlohmann::json& values);
+  // [pipeline-thread] The host's answer about the save of `kind`'s calibration.
+  void saved(calibration_kind kind, const std::string& failure, const nlohmann::json& before);
   // A finished procedure's result: applied when it succeeded.
   void finished(calibration_kind kind, const nlohmann::json& result);
   nlohmann::json calibration_json() const;

@@ -247,6 +247,102 @@ void recognizer_stage::add_example(const std::string& name, gesture_example e) {
   commit(std::move(next));
 }
 
+std::function<sdk::http_response()> recognizer_stage::prepare_import(const nlohmann::json& body) {
+  // [worker thread]: only what never changes (dims, settings) is read here.
+  const bool replace =
+      body.contains("replace") && body.at("replace").is_boolean() && body.at("replace").get<bool>();
+  std::size_t listed = 0;
+  // The counts first: a request over a limit costs nothing more.
+  if (body.at("classes").is_array()) {
+    const auto& list = body.at("classes");
+    listed = list.size();
+    std::size_t examples = 0;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::size_t n = array_size(list[i], "examples");
+      examples += n;
+      if (n > settings_.limits.examples_per_class)
+        throw sdk::http_error(422, "too many examples",
+                              fmt::format("classes[{}]: {} examples, over the limit of {} "
+                                          "(limits.examples_per_class)",
+                                          i, n, settings_.limits.examples_per_class));
+      if (list[i].is_object() && list[i].contains("examples") && list[i].at("examples").is_array())
+        for (std::size_t k = 0; k < n; ++k)
+          check_length(array_size(list[i].at("examples")[k], "features"),
+                       fmt::format("classes[{}].examples[{}].features", i, k));
+    }
+    check_request(examples);
+  }
+  auto incoming = std::make_shared<std::vector<gesture_class>>();
+  try {
+    *incoming = store_from_json(body, dims_);
+  } catch (const std::invalid_argument& e) {
+    throw sdk::http_error(422, "invalid template set", e.what());
+  }
+  // Trained, and the stored text of each example made, before the pipeline thread sees them.
+  auto texts = std::make_shared<std::vector<std::map<std::string, std::string>>>();
+  for (auto& c : *incoming) {
+    train_class(c, settings_.training, settings_.dtw);
+    texts->push_back(example_texts(c));
+  }
+  return [this, replace, listed, incoming, texts] {
+    // [pipeline thread]: what depends on the classes held now.
+    if ((replace ? 0 : classes_.size()) + listed > settings_.limits.classes)
+      throw sdk::http_error(422, "too many classes",
+                            fmt::format("{} classes after the import, over the limit of {} (limits.classes)",
+                                        (replace ? 0 : classes_.size()) + listed, settings_.limits.classes));
+    if (!replace)
+      for (const auto& c : *incoming)
+        if (find_in(classes_, c.name)) throw sdk::http_error(409, "template exists", c.name);
+    std::vector<gesture_class> next = replace ? std::vector<gesture_class>{} : classes_;
+    if (replace) file_.forget_all();
+    const std::size_t imported = incoming->size();
+    std::size_t imported_examples = 0;
+    for (std::size_t i = 0; i < incoming->size(); ++i) {
+      gesture_class& c = (*incoming)[i];
+      file_.prime(c.name, std::move((*texts)[i]));
+      imported_examples += c.examples.size();
+      next.push_back(std::move(c));
+    }
+    commit(std::move(next));
+    next_example_ += imported_examples;
+    return sdk::http_response::json({{"imported", imported}, {"classes", classes_.size()}}, 201);
+  };
+}
+
+sdk::http_response recognizer_stage::add_class(const nlohmann::json& body) {
+  if (!body.contains("name") || !body.at("name").is_string())
+    throw sdk::http_error(422, "invalid template", "name: is required (a string)");
+  const std::string name = body.at("name").get<std::string>();
+  if (!valid_class_name(name))
+    throw sdk::http_error(422, "invalid template", "name: must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
+  if (find_in(classes_, name)) throw sdk::http_error(409, "template exists", name);
+  if (!body.contains("examples") || !body.at("examples").is_array() || body.at("examples").empty())
+    throw sdk::http_error(422, "invalid template", "examples: must be a non-empty array");
+  const auto& ex = body.at("examples");
+  check_request(ex.size());
+  check_room(classes_, name, ex.size());
+  gesture_class c;
+  c.name = name;
+  for (std::size_t i = 0; i < ex.size(); ++i) {
+    gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);
+    if (e.id.empty()) e.id = fresh_example_id(c, 'e');
+    c.examples.push_back(std::move(e));
+  }
+  if (body.contains("threshold") && !body.at("threshold").is_null()) {
+    const auto& t = body.at("threshold");
+    if (!t.is_number() || !(t.get<double>() >= 0 && t.get<double>() <= max_stored_magnitude))
+      throw sdk::http_error(422, "invalid template", "threshold: must be a number from 0 to 1e6");
+    c.threshold = t.get<double>();
+    c.threshold_fixed = true;
+  }
+  train_class(c, settings_.training, settings_.dtw);
+  file_.forget(c.name);
+  std::vector<gesture_class> next = classes_;
+  next.push_back(std::move(c));
+  commit(std::move(next));
+  return sdk::http_response::json(class_to_json(classes_.back(), false), 201);
+}
+
 gesture_example recognizer_stage::example_from_body(const nlohmann::json& body, const std::string& path,
                                                     std::size_t index) const {
   if (!body.is_object()) throw sdk::http_error(422, "invalid example", path + ": must be an object");
@@ -310,89 +406,12 @@ void recognizer_stage::add_routes() {
   });
   // POST /api/templates: one class {"name", "examples", "threshold"?}, or an import
   // {"classes": [...], "replace": bool} of an exported set.
-  rest().add("POST", "/api/templates", true, [this](const sdk::http_request& r) {
-    const nlohmann::json body = r.json_object();
-    if (body.contains("classes")) {
-      const bool replace =
-          body.contains("replace") && body.at("replace").is_boolean() && body.at("replace").get<bool>();
-      // The counts first: a request over a limit costs nothing more.
-      if (body.at("classes").is_array()) {
-        const auto& list = body.at("classes");
-        std::size_t examples = 0;
-        for (std::size_t i = 0; i < list.size(); ++i) {
-          const std::size_t n = array_size(list[i], "examples");
-          examples += n;
-          if (n > settings_.limits.examples_per_class)
-            throw sdk::http_error(422, "too many examples",
-                                  fmt::format("classes[{}]: {} examples, over the limit of {} "
-                                              "(limits.examples_per_class)",
-                                              i, n, settings_.limits.examples_per_class));
-          if (list[i].is_object() && list[i].contains("examples") && list[i].at("examples").is_array())
-            for (std::size_t k = 0; k < n; ++k)
-              check_length(array_size(list[i].at("examples")[k], "features"),
-                           fmt::format("classes[{}].examples[{}].features", i, k));
-        }
-        check_request(examples);
-        if ((replace ? 0 : classes_.size()) + list.size() > settings_.limits.classes)
-          throw sdk::http_error(
-              422, "too many classes",
-              fmt::format("{} classes after the import, over the limit of {} (limits.classes)",
-                          (replace ? 0 : classes_.size()) + list.size(), settings_.limits.classes));
-      }
-      std::vector<gesture_class> incoming;
-      try {
-        incoming = store_from_json(body, dims_);
-      } catch (const std::invalid_argument& e) {
-        throw sdk::http_error(422, "invalid template set", e.what());
-      }
-      if (!replace)
-        for (const auto& c : incoming)
-          if (find_in(classes_, c.name)) throw sdk::http_error(409, "template exists", c.name);
-      std::vector<gesture_class> next = replace ? std::vector<gesture_class>{} : classes_;
-      if (replace) file_.forget_all();
-      const std::size_t imported = incoming.size();
-      std::size_t imported_examples = 0;
-      for (auto& c : incoming) {
-        file_.forget(c.name);
-        train_class(c, settings_.training, settings_.dtw);
-        imported_examples += c.examples.size();
-        next.push_back(std::move(c));
-      }
-      commit(std::move(next));
-      next_example_ += imported_examples;
-      return sdk::http_response::json({{"imported", imported}, {"classes", classes_.size()}}, 201);
-    }
-    if (!body.contains("name") || !body.at("name").is_string())
-      throw sdk::http_error(422, "invalid template", "name: is required (a string)");
-    const std::string name = body.at("name").get<std::string>();
-    if (!valid_class_name(name))
-      throw sdk::http_error(422, "invalid template", "name: must be 1 to 64 characters of A-Z a-z 0-9 . _ -");
-    if (find_in(classes_, name)) throw sdk::http_error(409, "template exists", name);
-    if (!body.contains("examples") || !body.at("examples").is_array() || body.at("examples").empty())
-      throw sdk::http_error(422, "invalid template", "examples: must be a non-empty array");
-    const auto& ex = body.at("examples");
-    check_request(ex.size());
-    check_room(classes_, name, ex.size());
-    gesture_class c;
-    c.name = name;
-    for (std::size_t i = 0; i < ex.size(); ++i) {
-      gesture_example e = example_from_body(ex[i], "examples[" + std::to_string(i) + "]", i);
-      if (e.id.empty()) e.id = fresh_example_id(c, 'e');
-      c.examples.push_back(std::move(e));
-    }
-    if (body.contains("threshold") && !body.at("threshold").is_null()) {
-      const auto& t = body.at("threshold");
-      if (!t.is_number() || !(t.get<double>() >= 0 && t.get<double>() <= max_stored_magnitude))
-        throw sdk::http_error(422, "invalid template", "threshold: must be a number from 0 to 1e6");
-      c.threshold = t.get<double>();
-      c.threshold_fixed = true;
-    }
-    train_class(c, settings_.training, settings_.dtw);
-    file_.forget(c.name);
-    std::vector<gesture_class> next = classes_;
-    next.push_back(std::move(c));
-    commit(std::move(next));
-    return sdk::http_response::json(class_to_json(classes_.back(), false), 201);
+  rest().add_prepared("POST", "/api/templates", true, [this](const sdk::http_request& r) {
+    // Read on the stage's worker thread, and an import trained there too: the pipeline thread
+    // only merges what was made.
+    nlohmann::json body = r.json_object();
+    if (body.contains("classes")) return prepare_import(body);
+    return std::function<sdk::http_response()>([this, body = std::move(body)] { return add_class(body); });
   });
   rest().add("GET", "/api/templates/{name}", false, [this](const sdk::http_request& r) {
     return sdk::http_response::json(class_to_json(find_class(std::string(r.param("name"))), true));

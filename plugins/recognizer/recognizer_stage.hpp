@@ -60,6 +60,11 @@ class recognizer_stage final : public sdk::stage {
   void check_request(std::size_t examples) const;
   // Adds one example of the user's to class `name` (made if absent), retrains it and commits.
   void add_example(const std::string& name, gesture_example e);
+  // POST /api/templates with one class, on the pipeline thread.
+  sdk::http_response add_class(const nlohmann::json& body);
+  // POST /api/templates with {"classes", "replace"}: read, checked and trained on the worker
+  // thread; returns what merges the classes on the pipeline thread.
+  std::function<sdk::http_response()> prepare_import(const nlohmann::json& body);
   void add_routes();
   static size_t describe_state(const mar_stage* stage, char* buffer, size_t size);
 

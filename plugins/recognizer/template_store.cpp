@@ -284,6 +284,12 @@ store_contents read_store(const std::filesystem::path& file, std::size_t dims) {
   return out;
 }
 
+std::map<std::string, std::string> example_texts(const gesture_class& c) {
+  std::map<std::string, std::string> out;
+  for (const gesture_example& e : c.examples) out.emplace(e.id, example_to_json(e).dump());
+  return out;
+}
+
 std::string template_file::text(const std::vector<gesture_class>& classes) {
   decltype(examples_) kept;
   std::string out = nlohmann::json{{"version", 1}, {"dims", dims_}}.dump();

@@ -50,6 +50,9 @@ store_contents read_store(const std::filesystem::path& file, std::size_t dims);
 // examples and the classes' short summaries: serialising the whole set again held the pipeline
 // thread for milliseconds per hundred kilobytes of examples. Whoever replaces a class's examples
 // calls forget() for the class first, since the new ones may reuse the old ids.
+// Each example of c as the store's file holds it, by id (any thread: a pure function).
+std::map<std::string, std::string> example_texts(const gesture_class& c);
+
 class template_file {
  public:
   template_file() = default;  // no file: save() does nothing, text() still works
@@ -57,6 +60,10 @@ class template_file {
 
   const std::filesystem::path& path() const { return path_; }
   void forget(const std::string& class_name) { examples_.erase(class_name); }
+  // A class's examples' stored texts, made elsewhere with example_texts(): replaces what was kept.
+  void prime(const std::string& class_name, std::map<std::string, std::string> texts) {
+    examples_[class_name] = std::move(texts);
+  }
   void forget_all() { examples_.clear(); }
 
   // The whole set, equal as JSON to store_to_json(classes, dims); keeps only what it used.

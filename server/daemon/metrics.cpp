@@ -127,6 +127,9 @@ std::string render_metrics(const registry::registry& reg,
           p->queue_pending());
     e.add("marionette_pipeline_queue_dropped_total", "counter", "Messages dropped on a full pipeline queue.",
           labels, static_cast<double>(p->queue_dropped()));
+    e.add_histogram("marionette_pipeline_posted_seconds",
+                    "The pipeline thread's time per job posted to it: REST requests, stages' own work.",
+                    labels, p->posted_seconds());
     e.add_histogram("marionette_pipeline_sample_to_pose_seconds",
                     "From a sensor sample's arrival to each pose it caused leaving the pipeline.", labels,
                     p->sample_to_pose());

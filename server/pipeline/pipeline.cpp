@@ -439,7 +439,13 @@ void pipeline::stop() {
 bool pipeline::post(std::function<void()> fn) {
   const std::lock_guard lock(post_mutex_);
   if (!running_) return false;
-  asio::post(io_, std::move(fn));
+  // Timed: what a REST request or a stage's own work holds the pipeline thread for, the samples
+  // waiting meanwhile.
+  asio::post(io_, [this, fn = std::move(fn)] {
+    const double started = monotonic_now();
+    fn();
+    posted_seconds_.observe(monotonic_now() - started);
+  });
   return true;
 }
 

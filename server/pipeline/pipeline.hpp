@@ -173,6 +173,8 @@ class pipeline {
   uint32_t queue_limit() const { return config_.queue_limit; }
   // From a sensor sample's arrival (its host_t) to each pose it caused being emitted.
   stats::histogram_snapshot sample_to_pose() const { return sample_to_pose_.snapshot(); }
+  // The pipeline thread's time per job posted to it (REST requests, stages' posted work).
+  stats::histogram_snapshot posted_seconds() const { return posted_seconds_.snapshot(); }
 
   // {"name", "stages": [...], "queue": {...}} for GET /api/pipeline.
   nlohmann::json describe() const;
@@ -220,7 +222,10 @@ class pipeline {
   std::atomic<uint64_t> queue_dropped_{0};
   boost::asio::steady_timer rates_timer_{io_};
   double sample_arrived_ = -1.0;  // host_t of the sensor sample being delivered; pipeline thread only
-  double nested_seconds_ = 0;     // time spent in the deliveries inside the current process()
+  double nested_seconds_ = 0;
+  stats::histogram posted_seconds_{
+      1e-5, 2.5e-5, 5e-5,   1e-4, 2.5e-4, 5e-4, 1e-3, 2.5e-3,
+      5e-3, 1e-2,   2.5e-2, 5e-2, 0.1,    1};  // time spent in the deliveries inside the current process()
   stats::histogram sample_to_pose_{0.00005, 0.0001, 0.00025, 0.0005, 0.001, 0.0025, 0.005,
                                    0.01,    0.025,  0.05,    0.1,    0.25,  1};
   bool stopped_ = false;

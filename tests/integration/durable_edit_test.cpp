@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
+#include "support/chain_support.hpp"
 #include "support/daemon_process.hpp"
 
 using namespace marionette::testing;
@@ -139,6 +141,47 @@ TEST(DurableEdit, EachReplyComesOnceTheEditIsOnDiskWhilePosesKeepFlowing) {
   EXPECT_GT(static_cast<double>(poses.poses() - before), 0.5 * 100 * seconds)
       << poses.poses() - before << " poses in " << seconds << " s of edits";
   EXPECT_LT(poses.longest_gap(), 250ms);
+}
+
+// A whole import is read, checked and trained on the recognizer's worker thread: the pipeline
+// thread (marionette_pipeline_posted_seconds) holds it only for the merge, a small share of the
+// request's time; its refusals come from either side with their reasons.
+TEST(DurableEdit, AWholeImportHoldsThePipelineThreadOnlyForItsMerge) {
+  daemon_process d(real_chain_config());
+  std::ifstream in(source_dir + "/data/demo/templates.json");
+  const json demo = json::parse(in);
+  json classes = json::array();
+  // The demo's whole set (640 kB, within server.max_body_bytes) under names of its own.
+  for (json c : demo["classes"]) {
+    c["name"] = c["name"].get<std::string>() + "-imported";
+    classes.push_back(c);
+  }
+  const auto posted = [&] {
+    return metric_value(http_get(d.port(), "/metrics").body, "marionette_pipeline_posted_seconds_sum", {})
+        .value_or(-1);
+  };
+  const double before = posted();
+  ASSERT_GE(before, 0) << "no marionette_pipeline_posted_seconds in /metrics";
+  const auto started = std::chrono::steady_clock::now();
+  const http_result r = http_request(d.port(), "POST", "/api/templates", json{{"classes", classes}}.dump());
+  const double request_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ASSERT_EQ(r.status, 201u) << r.body;
+  EXPECT_EQ(r.json()["imported"], classes.size());
+  const double held_s = posted() - before;
+  std::printf("import figures: %zu classes, request %.1f ms, pipeline thread %.2f ms\n", classes.size(),
+              request_s * 1000, held_s * 1000);
+  EXPECT_LT(held_s, request_s / 3) << "the pipeline thread held the import for most of its time";
+  // The same names again: refused on the pipeline thread, which knows the classes (409).
+  const http_result again =
+      http_request(d.port(), "POST", "/api/templates", json{{"classes", classes}}.dump());
+  EXPECT_EQ(again.status, 409u) << again.body;
+  // A malformed set: refused by the worker with the reader's reason (422), nothing changed.
+  json bad = classes;
+  bad[0]["examples"][0]["features"] = "not rows";
+  bad[0]["name"] = "other";
+  const http_result refused = http_request(d.port(), "POST", "/api/templates", json{{"classes", bad}}.dump());
+  EXPECT_EQ(refused.status, 422u) << refused.body;
+  EXPECT_EQ(http_get(d.port(), "/api/templates").json()["templates"].size(), classes.size());
 }
 
 TEST(DurableEdit, AWriteThatFailsIsAnswered500NamingTheFileAndTheEditIsUndone) {

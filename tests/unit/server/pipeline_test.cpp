@@ -172,7 +172,9 @@ TEST_F(PipelineTest, AFullQueueDropsAndCounts) {
   EXPECT_GT(p.queue_dropped(), 0u);
   EXPECT_EQ(c.dropped, p.queue_dropped());
   EXPECT_EQ((c.named.at({"dropped", "queue_full"})), p.queue_dropped());
-  EXPECT_EQ(p.stages()[1]->counters.received.load() + p.queue_dropped(), c.emitted);
+  // emitted counts what the pipeline took: a refused message is dropped, not emitted (a source
+  // that retries it would count it twice).
+  EXPECT_EQ(p.stages()[1]->counters.received.load(), c.emitted);
 }
 
 // A stage that names its inputs receives only what they emit: a filter after a stage can replace

@@ -34,6 +34,8 @@ double monotonic_now() {
 
 // Messages (poses aside) the hub's queue holds for a fan-out that fell behind.
 constexpr std::size_t queue_limit = 1024;
+// Poses that wait for the fan-out before the newest replaces the last of them.
+constexpr std::size_t poses_waiting_limit = 4;
 
 std::optional<topic> topic_of(mar_message_type type) {
   switch (type) {
@@ -159,25 +161,25 @@ void hub::enqueue(job j) {
       return;
     }
     if (j.what == job::kind::message && j.message->view().type == MAR_MSG_POSE) {
-      // Only the newest pose waits, as each client keeps only its newest: one the fan-out has not
-      // taken yet is replaced. It goes out after the other messages of its batch, as a client's
-      // own newest pose does.
-      if (pending_pose_) coalesced_.fetch_add(1, std::memory_order_relaxed);
-      pending_pose_.reset();
-      pending_pose_.emplace(std::move(j));
-    } else {
-      if (j.what == job::kind::skeleton && pending_pose_) {
-        // The poses before a skeleton change are written before it is announced, so that the
-        // old skeleton may be freed once it is.
-        queue_.push_back(std::move(*pending_pose_));
-        pending_pose_.reset();
+      // A pipeline that caught up after a stall emits its poses back to back: a few wait, so that
+      // clients get them all; past that only the newest of those waiting is kept, replaced in its
+      // place, as each client keeps only its newest.
+      if (poses_waiting_ >= poses_waiting_limit) {
+        for (auto it = queue_.rbegin(); it != queue_.rend(); ++it)
+          if (it->what == job::kind::message && it->message->view().type == MAR_MSG_POSE) {
+            it->message.reset();
+            it->message.emplace(std::move(*j.message));
+            it->queued_at = j.queued_at;
+            coalesced_.fetch_add(1, std::memory_order_relaxed);
+            return;
+          }
       }
-      if ((j.what == job::kind::message || j.what == job::kind::text) && queue_.size() >= queue_limit) {
-        fanout_dropped_.fetch_add(1, std::memory_order_relaxed);
-        return;
-      }
-      queue_.push_back(std::move(j));
+      ++poses_waiting_;
+    } else if ((j.what == job::kind::message || j.what == job::kind::text) && queue_.size() >= queue_limit) {
+      fanout_dropped_.fetch_add(1, std::memory_order_relaxed);
+      return;
     }
+    queue_.push_back(std::move(j));
   }
   queue_ready_.notify_one();
 }
@@ -187,13 +189,10 @@ void hub::run_fanout() {
   for (;;) {
     {
       std::unique_lock lock(queue_mutex_);
-      queue_ready_.wait(lock, [this] { return stopping_ || !queue_.empty() || pending_pose_; });
-      if (queue_.empty() && !pending_pose_) return;  // stopping, and everything queued is written
+      queue_ready_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, and everything queued is written
       batch.swap(queue_);
-      if (pending_pose_) {
-        batch.push_back(std::move(*pending_pose_));
-        pending_pose_.reset();
-      }
+      poses_waiting_ = 0;
     }
     for (job& j : batch) fan_out(j);
     batch.clear();

@@ -1,6 +1,6 @@
 // The broadcaster of one pipeline. The pipeline thread only copies each stream message into the
-// hub's queue (one hand-off per message, whatever the number of clients; a pose still waiting
-// there is replaced by the next). The hub's fan-out thread encodes it once (a pose once per
+// hub's queue (one hand-off per message, whatever the number of clients; past a few poses
+// waiting there, the newest replaces the last). The hub's fan-out thread encodes it once (a pose once per
 // encoding some client asked for: JSON text, MPOS binary), frames it once, and writes the same
 // bytes to every subscribed client's socket at once; only a client whose socket is full waits on
 // its own strand (ws/client_socket.hpp). Sessions keep only the newest pose (a slow client never
@@ -151,7 +151,7 @@ class hub {
   std::mutex queue_mutex_;
   std::condition_variable queue_ready_;
   std::deque<job> queue_;
-  std::optional<job> pending_pose_;  // the newest pose only
+  std::size_t poses_waiting_ = 0;  // poses in queue_
   bool stopping_ = false;
   std::vector<std::weak_ptr<session>> targets_;  // fan-out thread only
   pose_encoder poses_;                           // fan-out thread only

@@ -23,15 +23,28 @@ export class avatar {
     this.root_ = null;
     this.bones = new Map();
     this.visible_ = true;
+    this.cheap_ = null;
+    this.spec_ = null;  // the bones last built
+    this.set_cheap(cheap);
+  }
+
+  // Switched in place by the viewer's adaptive quality: in software rendering the vertices cost
+  // frame time too, so the body is built again with the other segment count.
+  set_cheap(cheap) {
+    if (cheap === this.cheap_) return;
+    this.cheap_ = cheap;
     this.segments_ = cheap ? 8 : 14;
+    for (const m of [this.material_, this.joint_material_, this.highlight_material_]) if (m) m.dispose();
     const material = (color) => (cheap ? new THREE.MeshLambertMaterial({ color }) : new THREE.MeshStandardMaterial({ color, roughness: 0.55 }));
     this.material_ = material(0x6f8fc9);
     this.joint_material_ = material(0xd9dee8);
     this.highlight_material_ = material(0xe0803a);
+    if (this.spec_) this.build(this.spec_);
   }
 
   // bones: [{name, parent (index, -1, name or null), rest: [x, y, z]}], parents first.
   build(bones) {
+    this.spec_ = bones;
     if (this.root_) {
       this.scene_.remove(this.root_);
       this.root_.traverse((o) => o.geometry && o.geometry.dispose());

@@ -9,6 +9,7 @@ import { avatar } from './avatar.js';
 import { load_vrm } from './vrm_avatar.js';
 import { clip_preview } from './clip_preview.js';
 import { motion_plots } from './plots.js';
+import { level_named, quality_controller } from './quality.js';
 import { gesture_panel } from './gesture_panel.js';
 import { authoring } from './authoring.js';
 import { seed_demo } from './demo_seed.js';
@@ -35,6 +36,8 @@ const state = {
   sensor: null,      // the latest sensor report (Connect tab, while shown)
   imu: 0,            // raw samples received (topic imu, while the Connect tab is shown)
   calibration: null, // the latest GET /api/calibration (Connect tab, while shown)
+  quality: null,     // the adaptive quality: {level, pinned, changes, fps, history} (quality.js)
+  camera: () => camera.position.toArray(),
   // Local rotation [x, y, z, w] of a bone of the built-in avatar ('built-in') or of the loaded
   // VRM's own (raw) bone ('vrm'), for tests and scripts.
   bone_rotation: (name, which = 'built-in') => {
@@ -45,16 +48,20 @@ const state = {
 window.marionette = state;
 
 // --- scene -----------------------------------------------------------------------------------
-// ?quality=low: no shadows, no antialiasing, half resolution (for software rendering)
-const low_quality = new URLSearchParams(location.search).get('quality') === 'low';
-const canvas = $('scene');
-const renderer = new THREE.WebGLRenderer({ canvas, antialias: !low_quality });
-renderer.setPixelRatio(low_quality ? 0.5 : Math.min(window.devicePixelRatio || 1, 2));
-renderer.shadowMap.enabled = !low_quality;
-renderer.shadowMap.type = THREE.PCFShadowMap;
+// The rendering quality adapts to the machine (quality.js); ?quality=high|medium|low|lowest pins
+// a level (the browser tests pin low: software rendering, no GPU).
+const pinned_quality = level_named(new URLSearchParams(location.search).get('quality'));
+const quality = new quality_controller({
+  start: pinned_quality ? pinned_quality.name : localStorage.getItem('marionette.quality') || 'high',
+  pinned: !!pinned_quality,
+  on_change: (level) => apply_quality(level),
+});
+let canvas = $('scene');
+let msaa = quality.level.antialias;  // what the context was made with (it may lack MSAA anyway)
+let renderer = make_renderer(msaa);
 const scene = new THREE.Scene();
 scene.background = new THREE.Color(0xdfe5ee);
-if (!low_quality) scene.fog = new THREE.Fog(0xdfe5ee, 8, 20);
+const fog = new THREE.Fog(0xdfe5ee, 8, 20);
 const camera = new THREE.PerspectiveCamera(45, 1, 0.05, 50);
 camera.position.set(2.2, 1.6, 3.2);
 const controls = new OrbitControls(camera, canvas);
@@ -68,14 +75,15 @@ sun.castShadow = true;
 sun.shadow.mapSize.set(1024, 1024);
 Object.assign(sun.shadow.camera, { left: -2, right: 2, top: 2, bottom: -2, near: 0.5, far: 12 });
 scene.add(sun);
-const floor = new THREE.Mesh(new THREE.PlaneGeometry(20, 20), low_quality ? new THREE.MeshLambertMaterial({ color: 0xc9d1dc }) : new THREE.MeshStandardMaterial({ color: 0xc9d1dc, roughness: 0.95 }));
+const floor_materials = { cheap: new THREE.MeshLambertMaterial({ color: 0xc9d1dc }), standard: new THREE.MeshStandardMaterial({ color: 0xc9d1dc, roughness: 0.95 }) };
+const floor = new THREE.Mesh(new THREE.PlaneGeometry(20, 20), floor_materials.standard);
 floor.rotation.x = -Math.PI / 2;
 floor.receiveShadow = true;
 scene.add(floor);
 const grid = new THREE.GridHelper(10, 20, 0x7a8698, 0xa9b3c2);
 grid.position.y = 0.001;
 scene.add(grid);
-const body = new avatar(scene, { cheap: low_quality });
+const body = new avatar(scene, { cheap: quality.level.cheap });
 let custom = null;  // the user's VRM avatar, when loaded
 const poses = new pose_buffer();
 
@@ -87,6 +95,39 @@ function resize() {
     camera.updateProjectionMatrix();
   }
 }
+
+// MSAA is chosen when a WebGL context is made: a level that changes it gets a fresh canvas.
+function make_renderer(antialias) {
+  const r = new THREE.WebGLRenderer({ canvas, antialias });
+  r.shadowMap.type = THREE.PCFShadowMap;
+  return r;
+}
+
+function apply_quality(level) {
+  if (level.antialias !== msaa) {
+    const fresh = canvas.cloneNode(false);
+    canvas.replaceWith(fresh);
+    renderer.forceContextLoss();
+    renderer.dispose();
+    canvas = fresh;
+    msaa = level.antialias;
+    renderer = make_renderer(msaa);
+    sun.shadow.map = null;  // a render target of the old context
+    controls.connect(canvas);
+  }
+  renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, level.pixel_ratio));
+  renderer.shadowMap.enabled = level.shadows;
+  scene.fog = level.fog ? fog : null;
+  floor.material = level.cheap ? floor_materials.cheap : floor_materials.standard;
+  body.set_cheap(level.cheap);
+  // shadows and fog are compiled into the shaders: every material in the scene needs new ones
+  scene.traverse((o) => { for (const m of [].concat(o.material || [])) m.needsUpdate = true; });
+  plot_every_ms = level.plot_hz ? 1000 / level.plot_hz : 0;
+  if (!quality.pinned) localStorage.setItem('marionette.quality', level.name);
+  $('stat-quality').textContent = `${level.name} (${quality.pinned ? 'pinned' : 'auto'})`;
+  state.quality = quality.state();
+}
+let plot_every_ms = 0, plotted_at = -Infinity;
 
 // --- live panels -----------------------------------------------------------------------------
 const plots = new motion_plots($('plot-accel'), $('plot-gyro'));
@@ -275,6 +316,7 @@ let fps_frames = 0, fps_since = performance.now(), last_now = 0;
 function animate(now) {
   requestAnimationFrame(animate);
   const begin = performance.now();
+  quality.frame(now);  // before rendering: a level with a new canvas is drawn in this same frame
   resize();
   const pose = previewer.active ? previewer.sample(now / 1000) : poses.sample(now / 1000);
   state.preview = previewer.active ? { clip: previewer.clip, t: previewer.t, duration: previewer.duration } : null;
@@ -289,7 +331,7 @@ function animate(now) {
   const t0 = performance.now();
   renderer.render(scene, camera);
   const t1 = performance.now();
-  if ($('plots-on').checked) plots.draw();
+  if ($('plots-on').checked && now - plotted_at >= plot_every_ms) { plots.draw(); plotted_at = now; }
   sensor.draw();
   calibration.draw(now);
   state.render_ms = 0.9 * state.render_ms + 0.1 * (t1 - t0);
@@ -302,12 +344,14 @@ function animate(now) {
     $('stat-frames').textContent = state.frames;
     const p = state.lastPose;
     $('stat-latency').textContent = p ? `${(poses.delay * 1000).toFixed(0)} ms` : '–';
+    state.quality = quality.state();
     fps_frames = 0;
     fps_since = now;
   }
 }
 
 async function start() {
+  apply_quality(quality.level);
   connection.open();
   requestAnimationFrame(animate);
   // The authoring controls get their handlers at once (init attaches them before its first

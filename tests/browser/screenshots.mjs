@@ -1,5 +1,5 @@
 // Writes the screenshots of the viewer's main views (docs/screenshots/) from the running demo:
-// `tests/browser/run --screenshots docs/screenshots`. Full quality (shadows, antialiasing).
+// `tests/browser/run --screenshots docs/screenshots`. Full quality, pinned (shadows, antialiasing).
 import fs from 'node:fs';
 import path from 'node:path';
 import { spawn } from 'node:child_process';
@@ -10,7 +10,7 @@ import { make_test_vrm } from './test_vrm.mjs';
 const base = process.env.MARIONETTE_URL;
 const out = process.argv[2] || 'docs/screenshots';
 fs.mkdirSync(out, { recursive: true });
-const viewer = await open_viewer(base, { query: '', profile_dir: process.env.MARIONETTE_PROFILE_DIR, viewport: { width: 1400, height: 820 } });
+const viewer = await open_viewer(base, { query: '?quality=high', profile_dir: process.env.MARIONETTE_PROFILE_DIR, viewport: { width: 1400, height: 820 } });
 const { page } = viewer;
 const save = async (name) => {
   await page.screenshot({ path: path.join(out, `${name}.png`) });

@@ -113,6 +113,10 @@ typedef enum mar_message_type {
 /* ABI 1.2: the stream starts again here (a replay's next pass, a sensor that reconnected): no
  * sample before this one belongs with it, so filters restart and a gesture in progress ends. */
 #define MAR_IMU_DISCONTINUITY 8u
+/* With MAR_IMU_DISCONTINUITY: the new stream may come from another sensor (a recording spliced
+ * from several): what belongs to the sensor, such as a gyro bias estimate, starts afresh too. A
+ * stage that does not know this bit sees a plain discontinuity. */
+#define MAR_IMU_OTHER_SENSOR 16u
 
 typedef struct mar_imu_sample {
   double t;           /* sensor time, s (monotonic per source) */

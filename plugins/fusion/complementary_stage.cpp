@@ -119,11 +119,12 @@ mar_status complementary_stage::process(const mar_message& message) {
   const bool discontinuity = (in.flags & MAR_IMU_DISCONTINUITY) != 0;
   if (discontinuity) {
     // A new stream: the orientation starts again from this sample; the gyro bias belongs to the
-    // sensor and is kept.
+    // sensor and is kept, unless the stream may come from another sensor.
+    const bool same_sensor = (in.flags & MAR_IMU_OTHER_SENSOR) == 0;
     const vec3 bias = engine_.gyro_bias();
     const double sigma = engine_.gyro_bias_sigma();
-    engine_.reset();
-    engine_.restore_gyro_bias(bias, sigma);
+    engine_.reset(same_sensor);
+    if (same_sensor) engine_.restore_gyro_bias(bias, sigma);
     host().count("discontinuities");
   }
   last_t_ = in.t;

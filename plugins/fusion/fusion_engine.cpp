@@ -88,9 +88,9 @@ void fusion_engine::restore_gyro_bias(const vec3& bias, double sigma) {
   if (robust_) robust_->restore_gyro_bias(bias, sigma);
 }
 
-void fusion_engine::reset() {
+void fusion_engine::reset(bool keep_gyro_bias) {
   preprocess_.reset();
-  if (robust_) robust_->reset();
+  if (robust_) robust_->reset(keep_gyro_bias);
   if (paper_) paper_->reset();
   if (paper_rest_) paper_rest_->reset();
   paper_period_.reset();

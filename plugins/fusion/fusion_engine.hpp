@@ -32,7 +32,9 @@ class fusion_engine {
   const robust_filter* robust() const { return robust_.get(); }
   const paper_filter* paper() const { return paper_.get(); }
   uint64_t samples() const { return samples_; }
-  void reset();
+  // Starts again from the next sample. The gyro bias estimate belongs to the sensor and is kept,
+  // unless the next stream may come from another one.
+  void reset(bool keep_gyro_bias = true);
   // Calibration and low-pass settings from the next sample on (a calibration just measured); the
   // orientation and the filter's state are kept.
   void set_preprocess(const preprocess_settings& p) {

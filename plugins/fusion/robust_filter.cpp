@@ -84,7 +84,7 @@ void robust_filter::update_mag(const vec3& mag, double dt) {
   mag_used_ = k > 0.0;
 }
 
-void robust_filter::reset() {
+void robust_filter::reset(bool keep_gyro_bias) {
   period_.reset();
   ts_ = 0.0;
   gyr_quat_ = acc_quat_ = {};
@@ -94,7 +94,7 @@ void robust_filter::reset() {
   const vec3 keep_bias = bias_.bias();
   const double keep_sigma = bias_.sigma();
   bias_.reset();
-  bias_.restore(keep_bias, keep_sigma);
+  if (keep_gyro_bias) bias_.restore(keep_bias, keep_sigma);
   mag_dist_.reset();
   k_mag_init_ = 1.0;
   started_ = mag_used_ = false;

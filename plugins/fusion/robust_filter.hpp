@@ -47,7 +47,7 @@ class robust_filter {
   double sample_period() const { return period_.period(); }
   const robust_settings& settings() const { return settings_; }
   const mag_disturbance& mag_state() const { return mag_dist_; }
-  void reset();
+  void reset(bool keep_gyro_bias = true);
 
  private:
   void set_period(double ts);

@@ -182,7 +182,7 @@ std::optional<std::vector<csv_column>> parse_csv_header(std::string_view line) {
 }
 
 csv_parser::csv_parser(const parser_settings& settings)
-    : sample_parser(settings), lines_(settings.max_line) {}
+    : sample_parser(settings), lines_(settings.max_line), split_streams_(settings.headers_split_streams) {}
 
 void csv_parser::feed(std::string_view bytes, double host_t, sample_receiver& out) {
   lines_.feed(
@@ -199,6 +199,7 @@ void csv_parser::reset() {
   sample_parser::reset();
   lines_.reset();
   header_.clear();
+  had_samples_ = new_stream_ = false;
 }
 
 void csv_parser::parse_line(std::string_view line, double host_t, sample_receiver& out) {
@@ -211,10 +212,15 @@ void csv_parser::parse_line(std::string_view line, double host_t, sample_receive
     auto columns = parse_csv_header(body);
     if (!columns) return out.on_drop(drop_reason::malformed);
     header_ = std::move(*columns);
+    new_stream_ = split_streams_ && (new_stream_ || had_samples_);
+    had_samples_ = false;
     return;
   }
   raw_sample raw;
   if (!parse_row(body, raw)) return out.on_drop(drop_reason::malformed);
+  if (new_stream_) raw.imu.flags |= MAR_IMU_DISCONTINUITY | MAR_IMU_OTHER_SENSOR;
+  new_stream_ = false;
+  had_samples_ = true;
   deliver(raw, host_t, out);
 }
 

@@ -28,7 +28,10 @@ const std::vector<csv_column>& default_csv_columns();
 
 // Incremental csv parser. Without a header, lines of 7 (t, gyro, accel), 10 (plus mag) or 11
 // (plus buttons) fields use the default layout; after a header line, every line must have as
-// many fields as the header. Blank lines and lines starting with '#' are skipped.
+// many fields as the header. Blank lines and lines starting with '#' are skipped. With
+// parser_settings::headers_split_streams, a header after rows starts a new stream: the next row
+// carries MAR_IMU_DISCONTINUITY, so fusion starts afresh instead of gliding from one recording's
+// orientation to the next one's as if the hand had moved.
 // Not thread-safe: one per source.
 class csv_parser final : public sample_parser {
  public:
@@ -49,6 +52,9 @@ class csv_parser final : public sample_parser {
 
   line_splitter lines_;
   std::vector<csv_column> header_;  // empty: default layout
+  bool split_streams_;
+  bool had_samples_ = false;        // a row was read since the start or the last header
+  bool new_stream_ = false;         // a header came after rows: the next row starts a new stream
 };
 
 }  // namespace marionette::sensor

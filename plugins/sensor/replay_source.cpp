@@ -1,5 +1,6 @@
 #include "sensor/replay_source.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <stdexcept>
@@ -45,7 +46,9 @@ std::vector<mar_imu_sample> read_samples(const std::filesystem::path& file, cons
                                          const parser_settings& settings, sample_receiver* drops) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot open " + file.string());
-  const auto parser = make_parser(parse_wire_format(pick_format(file, format)), settings);
+  parser_settings file_settings = settings;
+  file_settings.headers_split_streams = true;  // a recording may be spliced from several
+  const auto parser = make_parser(parse_wire_format(pick_format(file, format)), file_settings);
   std::vector<mar_imu_sample> samples;
   collector sink(samples, drops);
   std::vector<char> chunk(1 << 16);
@@ -107,6 +110,8 @@ replay_source::~replay_source() {
 void replay_source::start() {
   source_stage::start();
   samples_ = read_samples(file_, format_, settings().parser, this);
+  spliced_ = std::any_of(samples_.begin(), samples_.end(),
+                         [](const mar_imu_sample& s) { return (s.flags & MAR_IMU_OTHER_SENSOR) != 0; });
   host().info("replaying " + std::to_string(samples_.size()) + " samples from " + file_.string());
   {
     std::lock_guard lock(mutex_);
@@ -158,8 +163,10 @@ void replay_source::run() {
     bool pass_start = true;
     for (mar_imu_sample sample : samples_) {
       sample.t += offset;
-      // The next pass jumps from the file's end to its start: not a motion of the hand.
-      if (pass_start && !first_pass) sample.flags |= MAR_IMU_DISCONTINUITY;
+      // The next pass jumps from the file's end to its start: not a motion of the hand. In a file
+      // spliced from several sensors' recordings, the end and the start may be different ones.
+      if (pass_start && !first_pass)
+        sample.flags |= MAR_IMU_DISCONTINUITY | (spliced_ ? MAR_IMU_OTHER_SENSOR : 0u);
       pass_start = false;
       if (!rate_.max && !(sample.flags & MAR_IMU_HOST_TIME)) {
         const auto due = begin + std::chrono::duration_cast<clock::duration>(

@@ -69,6 +69,7 @@ class replay_source final : public source_stage {
   bool loop_;
   replay_rate rate_;
   std::vector<mar_imu_sample> samples_;
+  bool spliced_ = false;  // parts of several recordings (MAR_IMU_OTHER_SENSOR inside)
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

@@ -20,6 +20,11 @@ const char* to_string(wire_format format) noexcept;
 struct parser_settings {
   range_limits limits;          // physical range; beyond it a sample is dropped (out_of_range)
   std::size_t max_line = 1024;  // text formats: longest accepted line in bytes, newline excluded
+  // csv: a header after sample lines starts a new stream, maybe of another sensor
+  // (MAR_IMU_DISCONTINUITY | MAR_IMU_OTHER_SENSOR on the next sample). On for recordings, where it
+  // marks parts spliced from different recordings; off for live streams, whose senders repeat
+  // their header (UDP every 100 datagrams, a rebooting board).
+  bool headers_split_streams = false;
 };
 
 // Reads one source's byte stream in chunks of any size (a chunk may end in the middle of a line

@@ -246,6 +246,35 @@ TEST(FusionStage, ADiscontinuityStartsTheOrientationAfresh) {
   for (mar_stage* s : {stage, fresh, plain}) s->destroy(s);
 }
 
+// The gyro bias belongs to the sensor: a replay's next pass keeps what was learned, a stream that
+// may come from another sensor (a recording spliced from two) learns it afresh.
+TEST(FusionStage, AnotherSensorsStreamForgetsTheGyroBias) {
+  const mf::vec3 bias{0.012, -0.008, 0.005};
+  const auto bias_after = [&](uint32_t flags) {
+    test_host host;
+    mar_error error{};
+    mar_stage* stage = create(host, "{}", &error);
+    synthetic_imu imu(24, 0.003, 0.03, 0.2);
+    for (int i = 0; i < 1500; ++i) send(stage, imu_sample(0.01 * i, imu.at({}, {}, bias)));
+    mar_imu_sample next = imu_sample(15.0, imu.at({}));
+    next.flags |= flags;
+    send(stage, next);
+    const auto* state =
+        static_cast<const mar_state_extension*>(stage->get_extension(stage, MARIONETTE_EXT_STATE));
+    char buffer[1024];
+    state->describe(stage, buffer, sizeof buffer);
+    stage->destroy(stage);
+    const auto b = nlohmann::json::parse(buffer)["gyro_bias_rads"];
+    return mf::vec3{b[0].get<double>(), b[1].get<double>(), b[2].get<double>()};
+  };
+  const mf::vec3 kept = bias_after(MAR_IMU_DISCONTINUITY);
+  const mf::vec3 forgotten = bias_after(MAR_IMU_DISCONTINUITY | MAR_IMU_OTHER_SENSOR);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(kept[i], bias[i], 3e-4) << i;
+    EXPECT_NEAR(forgotten[i], 0.0, 1e-4) << i;
+  }
+}
+
 TEST(FusionStage, GyroBiasIsSavedAndRestored) {
   const auto dir = fresh_dir("fusion-bias");
   const mf::vec3 bias{0.012, -0.008, 0.005};

@@ -123,6 +123,25 @@ TEST(SensorCsv, InvalidHeadersAreMalformedAndKeepTheLayout) {
   }
 }
 
+TEST(SensorCsv, InARecordingAHeaderAfterRowsStartsANewStream) {
+  parser_settings split;
+  split.headers_split_streams = true;
+  const std::string text =
+      "t,gx,gy,gz,ax,ay,az\n1,0,0,0,0,0,9.8\n2,0,0,0,0,0,9.8\n"
+      "t,gx,gy,gz,ax,ay,az,mx,my,mz\n3,0,0,0,0,0,9.8,1,2,3\n4,0,0,0,0,0,9.8,1,2,3\n"
+      "t,gx,gy,gz,ax,ay,az\nt,gx,gy,gz,ax,ay,az\n5,0,0,0,0,0,9.8\n";
+  const auto out = parse_csv(text, split);
+  ASSERT_EQ(out.samples.size(), 5u);
+  // the first header is the file's own: no new stream before its first row
+  EXPECT_EQ(out.samples[0].flags & MAR_IMU_DISCONTINUITY, 0u);
+  EXPECT_EQ(out.samples[1].flags & MAR_IMU_DISCONTINUITY, 0u);
+  EXPECT_EQ(out.samples[2].flags, MAR_IMU_HAS_MAG | MAR_IMU_DISCONTINUITY | MAR_IMU_OTHER_SENSOR);
+  EXPECT_EQ(out.samples[3].flags, MAR_IMU_HAS_MAG);
+  EXPECT_NE(out.samples[4].flags & MAR_IMU_DISCONTINUITY, 0u);  // two headers in a row: one restart
+  // A live stream's repeated header (UDP repeats it every 100 datagrams) changes only the layout.
+  for (const auto& s : parse_csv(text).samples) EXPECT_EQ(s.flags & MAR_IMU_DISCONTINUITY, 0u);
+}
+
 TEST(SensorCsv, UnknownColumnsAreIgnored) {
   const auto out = parse_csv("t,label,gx,gy,gz,ax,ay,az\n0.5,fist,1,2,3,4,5,6\n");
   ASSERT_EQ(out.samples.size(), 1u);

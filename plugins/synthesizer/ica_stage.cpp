@@ -114,8 +114,10 @@ void ica_stage::on_motion(const mar_motion_sample& s) {
   const quat q(s.q[0], s.q[1], s.q[2], s.q[3]);
   history_.push_back({s.t, q.normalized(), vec3(s.euler[0], s.euler[1], s.euler[2])});
   while (!history_.empty() && history_.front().t < s.t - history_s_) history_.pop_front();
-  // The sensor's second button is a heading reset, as the viewer's button and POST /api/pose/reset.
+  // The sensor's second button is a heading reset, a third a full one, as the viewer's buttons and
+  // POST /api/pose/reset.
   if (s.imu.pressed & 2u) reset_pose(reset_mode::heading, "button");
+  if (s.imu.pressed & 4u) reset_pose(reset_mode::full, "button");
   // Live puppetry: each puppetry mapping turns the first bone of its joints by the hand's
   // rotation since the reference (the first motion sample, or the last reset), in the avatar
   // frame, scaled by alpha.
@@ -179,9 +181,11 @@ void ica_stage::on_gesture(const mar_gesture_event& e) {
   if (e.kind == MAR_GESTURE_PARTIAL) {
     // Live modulation of the preview this gesture started. A clip playing for a gesture already
     // recognized belongs to an earlier segment: the next gesture's partials leave it alone.
+    // A preview starts only once the prefix is as near its class as a whole gesture must be:
+    // the leading class of a prefix far over its threshold is a guess, not a recognition.
     if (player_.playing() && player_.tag() == "preview:" + mp->id)
       player_.set_rate(rate);
-    else if (!player_.playing())
+    else if (!player_.playing() && !(e.distance > e.threshold))
       player_.play(std::make_shared<avatar_clip>(clip->clip), "preview:" + mp->id, e.t, rate, false);
     return;
   }

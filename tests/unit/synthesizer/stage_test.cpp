@@ -449,6 +449,37 @@ TEST_F(SynthesizerStage, APreviewStopsWhenTheGestureIsRecognizedAsAnUnmappedClas
   EXPECT_GT(excursion(right_lower_leg, recognized, host_->poses.size()), 5.0);
 }
 
+// A partial whose prefix is still farther from its class than the class's threshold is only the
+// leading guess: it starts no preview. Once the prefix is within the threshold, it does.
+TEST_F(SynthesizerStage, OnlyAPartialWithinItsThresholdStartsAPreview) {
+  ASSERT_EQ(call("POST", "/api/mappings", kick_mapping).status, 201);
+  rest_for(0.0, 1.0);
+  perform_gesture(1.0, 0.5);
+  const auto partial = [&](double t, double distance) {
+    mar_gesture_event g{};
+    g.t = g.end_t = t;
+    g.kind = MAR_GESTURE_PARTIAL;
+    g.name = "kick";
+    g.start_t = 1.0;
+    g.speed = g.amplitude = 1.0;
+    g.distance = distance;
+    g.threshold = 2.0;
+    mar_message m{};
+    m.type = MAR_MSG_GESTURE;
+    m.as.gesture = &g;
+    mar_error e{};
+    ASSERT_EQ(stage_->process(stage_, &m, &e), MAR_OK) << e.message;
+  };
+  partial(1.5, 3.5);
+  const size_t guessed = host_->poses.size();
+  rest_for(1.5, 0.5);
+  EXPECT_LT(excursion(right_lower_leg, guessed, host_->poses.size()), 1e-6) << "no preview";
+  partial(2.0, 1.8);
+  const size_t within = host_->poses.size();
+  rest_for(2.0, 0.8);
+  EXPECT_GT(excursion(right_lower_leg, within, host_->poses.size()), 5.0) << "the preview plays";
+}
+
 // Partials of the next gesture arrive while the clip of the one just recognized still plays; a
 // speed of 0.5 in them must not slow that clip. Run twice, with and without such a partial: the
 // leg's poses are the same.
@@ -553,6 +584,18 @@ TEST_F(SynthesizerStage, APoseResetReCentresPuppetry) {
   mar_error e{};
   ASSERT_EQ(stage_->process(stage_, &m, &e), MAR_OK);
   for (int i = 1; i <= 20; ++i) motion(0.52 + 0.02 * i, again);
+  EXPECT_NEAR(arm(host_->poses.size() - 1), 0.0, 1e-9);
+
+  // The third button: a full reset, which takes a tilt away too (a heading reset keeps it).
+  const quat tilted = quat(Eigen::AngleAxisd(0.6, vec3::UnitX())) * again;
+  motion(1.0, tilted);
+  EXPECT_GT(arm(host_->poses.size() - 1), 0.5);
+  s.t = 1.02;
+  s.q[0] = tilted.w(), s.q[1] = tilted.x(), s.q[2] = tilted.y(), s.q[3] = tilted.z();
+  s.imu.pressed = 4u;
+  s.imu.buttons = 4u;
+  ASSERT_EQ(stage_->process(stage_, &m, &e), MAR_OK);
+  for (int i = 1; i <= 20; ++i) motion(1.02 + 0.02 * i, tilted);
   EXPECT_NEAR(arm(host_->poses.size() - 1), 0.0, 1e-9);
 }
 

@@ -53,8 +53,8 @@ class csv_parser final : public sample_parser {
   line_splitter lines_;
   std::vector<csv_column> header_;  // empty: default layout
   bool split_streams_;
-  bool had_samples_ = false;        // a row was read since the start or the last header
-  bool new_stream_ = false;         // a header came after rows: the next row starts a new stream
+  bool had_samples_ = false;  // a row was read since the start or the last header
+  bool new_stream_ = false;   // a header came after rows: the next row starts a new stream
 };
 
 }  // namespace marionette::sensor

@@ -61,7 +61,8 @@ TEST(SensorReplay, BroadFileAsFastAsPossible) {
 // joins its first). A loop of one recording is one sensor's: its passes keep what fusion learned.
 TEST(SensorReplay, AHeaderInsideTheFileStartsANewStream) {
   temp_dir dir;
-  write_text(dir.path() / "parts.csv", csv_file(4, 0.01) + "t,gx,gy,gz,ax,ay,az\n0.05,0,0,0,0,0,9.8\n0.06,0,0,0,0,0,9.8\n");
+  write_text(dir.path() / "parts.csv",
+             csv_file(4, 0.01) + "t,gx,gy,gz,ax,ay,az\n0.05,0,0,0,0,0,9.8\n0.06,0,0,0,0,0,9.8\n");
   write_text(dir.path() / "one.csv", csv_file(4, 0.01));
   const auto flags_of = [&](const char* file) {
     test_host host;
@@ -71,14 +72,15 @@ TEST(SensorReplay, AHeaderInsideTheFileStartsANewStream) {
     EXPECT_TRUE(host.wait_for([&] { return host.samples().size() >= 12; }, std::chrono::seconds(10)));
     stage.stop();
     std::vector<uint32_t> flags;
-    for (const auto& s : host.samples()) flags.push_back(s.flags & (MAR_IMU_DISCONTINUITY | MAR_IMU_OTHER_SENSOR));
+    for (const auto& s : host.samples())
+      flags.push_back(s.flags & (MAR_IMU_DISCONTINUITY | MAR_IMU_OTHER_SENSOR));
     flags.resize(12);
     return flags;
   };
   constexpr uint32_t other = MAR_IMU_DISCONTINUITY | MAR_IMU_OTHER_SENSOR;
   EXPECT_EQ(flags_of("parts.csv"), (std::vector<uint32_t>{0, 0, 0, 0, other, 0, other, 0, 0, 0, other, 0}));
-  EXPECT_EQ(flags_of("one.csv"),
-            (std::vector<uint32_t>{0, 0, 0, 0, MAR_IMU_DISCONTINUITY, 0, 0, 0, MAR_IMU_DISCONTINUITY, 0, 0, 0}));
+  EXPECT_EQ(flags_of("one.csv"), (std::vector<uint32_t>{0, 0, 0, 0, MAR_IMU_DISCONTINUITY, 0, 0, 0,
+                                                        MAR_IMU_DISCONTINUITY, 0, 0, 0}));
 }
 
 TEST(SensorReplay, RealTimeKeepsOrderAndCount) {

@@ -3,6 +3,7 @@ marionette_add_test(marionette_daemon_tests
   SOURCES daemon_test.cpp sensor_chain_test.cpp
     fault_test.cpp recognizer_chain_test.cpp synthesizer_chain_test.cpp security_test.cpp plugin_sdk_test.cpp
     pipeline_edit_test.cpp sensor_view_test.cpp calibration_test.cpp pose_reset_test.cpp durable_edit_test.cpp
+    demo_story_test.cpp
     support/daemon_process.cpp support/chain_support.cpp
   LIBS Boost::headers nlohmann_json::nlohmann_json Threads::Threads marionette_test_support
   LABELS integration)

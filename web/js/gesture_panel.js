@@ -4,12 +4,10 @@
 const fmt = (v, digits = 2) => (v === null || v === undefined || !Number.isFinite(v) ? '–' : v.toFixed(digits));
 
 export class gesture_panel {
-  constructor(log, candidates, overlay) {
+  constructor(log, candidates) {
     this.log_ = log;
     this.candidates_ = candidates;
-    this.overlay_ = overlay;
     this.last_partial_ = null;
-    this.overlay_timer_ = null;
   }
 
   add(e) {
@@ -24,9 +22,6 @@ export class gesture_panel {
     } else if (e.event === 'recognized' || e.event === 'rejected') {
       this.add_line_(e);
       this.show_candidates_(e.candidates || []);
-      this.overlay_.textContent = e.event === 'recognized' ? `${e.name}  (distance ${fmt(e.distance)} / ${fmt(e.threshold)})` : 'rejected';
-      clearTimeout(this.overlay_timer_);
-      this.overlay_timer_ = setTimeout(() => { this.overlay_.textContent = ''; }, 3000);
     } else if (e.event === 'start') {
       this.add_line_(e);
     }

@@ -11,6 +11,7 @@ import { clip_preview } from './clip_preview.js';
 import { motion_plots } from './plots.js';
 import { level_named, quality_controller } from './quality.js';
 import { gesture_panel } from './gesture_panel.js';
+import { narrator } from './narrator.js';
 import { authoring } from './authoring.js';
 import { seed_demo } from './demo_seed.js';
 import { sensor_panel } from './sensor_panel.js';
@@ -25,6 +26,7 @@ const state = {
   gestures: 0,       // gesture events received
   lastPose: null,
   lastGesture: null,
+  story: null,       // the line over the avatar: {kind, line, history} (narrator.js)
   skeleton: null,
   reconnects: 0,
   render_ms: 0,      // smoothed time of one scene render (CPU side), ms
@@ -131,9 +133,10 @@ let plot_every_ms = 0, plotted_at = -Infinity;
 
 // --- live panels -----------------------------------------------------------------------------
 const plots = new motion_plots($('plot-accel'), $('plot-gyro'));
-const gestures = new gesture_panel($('gesture-log'), $('candidates'), $('last-gesture'));
+const gestures = new gesture_panel($('gesture-log'), $('candidates'));
 const previewer = new clip_preview();
 const author = new authoring({ preview: (name) => preview_clip(name) });
+const story = new narrator($('story'), { mappings: () => author.mappings || [] });
 // The Connect tab: its panels want the topics imu and sensor only while it is shown.
 const own_topics = ['pose', 'gesture', 'motion'];
 const sensor = new sensor_panel({
@@ -162,6 +165,8 @@ function on_gesture(e) {
   state.lastGesture = e;
   plots.add_gesture(e);
   gestures.add(e);
+  story.on_gesture(e);
+  state.story = { kind: story.kind, line: story.line, history: story.history };
   if (e.event === 'recognized') {
     const mapped = author.mappings.filter((m) => m.gesture === e.name).flatMap((m) => author.bones_of(m.joints));
     body.highlight(mapped);
@@ -185,6 +190,8 @@ function on_message(m) {
       break;
     case 'motion':
       plots.add_motion(m);
+      story.on_motion(m);
+      state.story = { kind: story.kind, line: story.line, history: story.history };
       break;
     case 'gesture':
       on_gesture(m);

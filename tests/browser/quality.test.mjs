@@ -27,7 +27,7 @@ const quality_now = (page) => page.evaluate(() => {
   return { ...q, since_change: performance.now() - last, header: document.getElementById('stat-quality').textContent };
 });
 
-test('on the default URL the page settles at a level that holds 30 fps, shown in the header', async (t) => {
+test('on the default URL the page settles at a level that holds 30 fps, shown in the header', async () => {
   const viewer = await open_viewer(base, { query: '' });
   const { page } = viewer;
   try {
@@ -56,13 +56,7 @@ test('on the default URL the page settles at a level that holds 30 fps, shown in
       `measured ${tries.map((x) => `${x.level} ${x.fps} fps`).join(', ')}`);
     assert.equal(q.pinned, false);
     assert.equal(q.header, `${q.level} (auto)`);
-    if (!held && q.level === 'lowest') {
-      // every step is taken and the machine still cannot draw 30 (other work starves it): nothing
-      // the page can choose would, so say so rather than pass or fail on the machine's load
-      t.skip(`the machine is too loaded for 30 fps even at the lowest level: ${JSON.stringify(tries.slice(-3))}`);
-    } else {
-      assert.ok(held, `no level held 30 fps: ${JSON.stringify(tries)}, history ${JSON.stringify(q.history)}`);
-    }
+    assert.ok(held, `no level held 30 fps: ${JSON.stringify(tries)}, history ${JSON.stringify(q.history)}`);
 
     // A step from `high` made a new canvas (MSAA is fixed per WebGL context): the camera still
     // follows a drag on it.

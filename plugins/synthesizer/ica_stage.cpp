@@ -168,25 +168,29 @@ void ica_stage::on_gesture(const mar_gesture_event& e) {
   if (mp->speed) rate *= clamp_or(e.speed, 0.25, 4.0, 1.0);
   if (mp->duration && std::isfinite(e.duration) && e.duration > 0.05)
     rate *= std::clamp(clip->clip.duration() / e.duration, 0.25, 4.0);
-  if (!mp->orientation.empty()) {
+  // The gesture's orientation offset turns one bone of the motion this gesture plays, and only
+  // that motion's: a partial that starts or modulates nothing must not turn the clip playing.
+  const auto set_orientation = [&] {
+    if (mp->orientation.empty()) return player_.set_offset(-1, quat::Identity());
     const double g = mp->orientation_gain;
     const vec3 o(clamp_or(e.orientation[0], -3.2, 3.2, 0.0), clamp_or(e.orientation[1], -3.2, 3.2, 0.0),
                  clamp_or(e.orientation[2], -3.2, 3.2, 0.0));
     // roll about the avatar's forward axis, pitch about its left axis, yaw about up
     player_.set_offset(*bone_by_name(mp->orientation),
                        axis_rotation(1, g * o[2]) * axis_rotation(0, g * o[1]) * axis_rotation(2, g * o[0]));
-  } else {
-    player_.set_offset(-1, quat::Identity());
-  }
+  };
   if (e.kind == MAR_GESTURE_PARTIAL) {
     // Live modulation of the preview this gesture started. A clip playing for a gesture already
     // recognized belongs to an earlier segment: the next gesture's partials leave it alone.
     // A preview starts only once the prefix is as near its class as a whole gesture must be:
     // the leading class of a prefix far over its threshold is a guess, not a recognition.
-    if (player_.playing() && player_.tag() == "preview:" + mp->id)
+    if (player_.playing() && player_.tag() == "preview:" + mp->id) {
       player_.set_rate(rate);
-    else if (!player_.playing() && !(e.distance > e.threshold))
+      set_orientation();
+    } else if (!player_.playing() && !(e.distance > e.threshold)) {
       player_.play(std::make_shared<avatar_clip>(clip->clip), "preview:" + mp->id, e.t, rate, false);
+      set_orientation();
+    }
     return;
   }
   // recognized: synthesize the clip's style from the gesture's own orientation curves
@@ -209,6 +213,7 @@ void ica_stage::on_gesture(const mar_gesture_event& e) {
   }
   const bool same = player_.playing() && player_.tag() == "preview:" + mp->id;
   player_.play(std::move(motion), mp->id, e.t, rate, same);
+  set_orientation();
 }
 
 void ica_stage::emit_pose(double t) {

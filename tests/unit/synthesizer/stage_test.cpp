@@ -480,6 +480,64 @@ TEST_F(SynthesizerStage, OnlyAPartialWithinItsThresholdStartsAPreview) {
   EXPECT_GT(excursion(right_lower_leg, within, host_->poses.size()), 5.0) << "the preview plays";
 }
 
+// The orientation offset turns a bone of the motion its own gesture plays, and nothing else: a
+// partial that starts no preview (over its threshold), or one of the next gesture while a clip of
+// the last plays, leaves the chest as it would be without it.
+TEST_F(SynthesizerStage, APartialThatPlaysNothingTurnsNothing) {
+  ASSERT_EQ(call("POST", "/api/mappings",
+                 R"({"id": "kick-turn", "gesture": "kick", "clip": "kick_", "joints": ["rightLeg"],
+                     "operation": "blend", "alpha": 0.5, "modulations": {"orientation": "chest"}})")
+                .status,
+            201);
+  const auto event = [&](mar_gesture_kind kind, double t, double start, double distance, double yaw) {
+    mar_gesture_event g{};
+    g.t = g.end_t = t;
+    g.kind = kind;
+    g.name = "kick";
+    g.start_t = start;
+    g.speed = g.amplitude = 1.0;
+    g.duration = t - start;
+    g.distance = distance;
+    g.threshold = 2.0;
+    g.orientation[2] = yaw;
+    mar_message m{};
+    m.type = MAR_MSG_GESTURE;
+    m.as.gesture = &g;
+    mar_error e{};
+    ASSERT_EQ(stage_->process(stage_, &m, &e), MAR_OK) << e.message;
+  };
+  const auto run = [&](bool stray_partials) {
+    rest_for(0.0, 1.0);
+    perform_gesture(1.0, 1.0);
+    event(MAR_GESTURE_RECOGNIZED, 2.0, 1.0, 1.5, 0.4);
+    perform_gesture(2.0, 0.3);
+    if (stray_partials) event(MAR_GESTURE_PARTIAL, 2.3, 2.0, 1.5, 1.5);  // the next gesture's
+    perform_gesture(2.3, 0.7);
+    rest_for(3.0, 2.0);  // the clip ends and the avatar returns to idle
+    if (stray_partials) event(MAR_GESTURE_PARTIAL, 5.0, 4.5, 3.5, 1.5);  // over its threshold
+    rest_for(5.0, 1.0);
+    std::vector<std::array<double, 4>> out;
+    for (const auto& p : host_->poses) out.push_back(p[chest]);
+    return out;
+  };
+  const auto with_partials = run(true);
+  destroy();
+  host_->poses.clear();
+  host_->times.clear();
+  create();  // the mapping was kept in the data dir
+  const auto without = run(false);
+  ASSERT_EQ(with_partials.size(), without.size());
+  for (size_t i = 0; i < without.size(); ++i)
+    for (int k = 0; k < 4; ++k) ASSERT_NEAR(with_partials[i][k], without[i][k], 1e-12) << "pose " << i;
+  // and the recognized gesture's own offset did turn the chest while its clip played
+  const auto& idle = without.back();
+  double turned = 0.0;
+  for (const auto& q : without)
+    turned = std::max(
+        turned, rotation_distance(quat(q[0], q[1], q[2], q[3]), quat(idle[0], idle[1], idle[2], idle[3])));
+  EXPECT_GT(turned, 0.3);
+}
+
 // Partials of the next gesture arrive while the clip of the one just recognized still plays; a
 // speed of 0.5 in them must not slow that clip. Run twice, with and without such a partial: the
 // leg's poses are the same.

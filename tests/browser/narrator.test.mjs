@@ -87,3 +87,12 @@ test('the hand turning with no gesture in it is puppetry, but not while a gestur
   turning(none.n, 0, 3, 90);
   assert.equal(none.n.kind, '');
 });
+
+test('before the page knows the mappings, a recognition claims nothing about them', () => {
+  const element = { textContent: '', dataset: {} };
+  const n = new narrator(element, { mappings: () => null });
+  n.on_gesture(recognized('digit1', 3));
+  assert.equal(n.line, 'digit1 recognized (distance 1.50 ≤ threshold 2.50)');
+  turning(n, 5, 8, 90);
+  assert.equal(n.kind, 'recognized', 'no puppetry told without knowing of a puppetry mapping');
+});

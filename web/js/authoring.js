@@ -29,6 +29,7 @@ export class authoring {
     this.preview_ = preview || (() => {});
     this.templates = [];
     this.mappings = [];
+    this.mappings_loaded = false;  // until the first GET /api/mappings answered
     this.clips = [];
     this.groups = {};
     this.editing_ = null;  // id of the mapping in the form, or null for a new one
@@ -202,6 +203,7 @@ export class authoring {
     await guarded('mappings', async () => {
       const data = await api('GET', '/api/mappings');
       this.mappings = data.mappings || [];
+      this.mappings_loaded = true;
       this.groups = data.groups || {};  // the joint groups a mapping may name
       const body = $('map-table').querySelector('tbody');
       body.replaceChildren();

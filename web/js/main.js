@@ -136,7 +136,7 @@ const plots = new motion_plots($('plot-accel'), $('plot-gyro'));
 const gestures = new gesture_panel($('gesture-log'), $('candidates'));
 const previewer = new clip_preview();
 const author = new authoring({ preview: (name) => preview_clip(name) });
-const story = new narrator($('story'), { mappings: () => author.mappings || [] });
+const story = new narrator($('story'), { mappings: () => (author.mappings_loaded ? author.mappings : null) });
 // The Connect tab: its panels want the topics imu and sensor only while it is shown.
 const own_topics = ['pose', 'gesture', 'motion'];
 const sensor = new sensor_panel({

@@ -15,7 +15,8 @@ function pace(speed) {
 const words = (name) => name.replace(/([a-z])([A-Z])/g, '$1 $2').toLowerCase();
 
 export class narrator {
-  // `element` shows the line; `mappings()` gives the synthesizer's mappings as the page has them.
+  // `element` shows the line; `mappings()` gives the synthesizer's mappings as the page has them,
+  // or null while it does not know them yet.
   constructor(element, { mappings }) {
     this.element_ = element;
     this.mappings_ = mappings;
@@ -29,11 +30,11 @@ export class narrator {
   }
 
   gesture_mapping_(name) {
-    return this.mappings_().find((m) => (m.mode || 'gesture') === 'gesture' && m.gesture === name);
+    return (this.mappings_() || []).find((m) => (m.mode || 'gesture') === 'gesture' && m.gesture === name);
   }
 
   puppet_mapping_() {
-    return this.mappings_().find((m) => m.mode === 'puppetry');
+    return (this.mappings_() || []).find((m) => m.mode === 'puppetry');
   }
 
   say_(kind, line, t) {
@@ -76,7 +77,8 @@ export class narrator {
     this.segment_ = null;
     this.said_at_ = e.t;
     if (!m) {
-      this.say_('recognized', `${e.name} recognized (${why}); no mapping plays a motion for it`, e.t);
+      const known = this.mappings_() !== null;
+      this.say_('recognized', `${e.name} recognized (${why})${known ? '; no mapping plays a motion for it' : ''}`, e.t);
       return;
     }
     const mods = m.modulations || {};

@@ -17,12 +17,19 @@ const save = async (name) => {
   console.log(path.join(out, `${name}.png`));
 };
 await page.waitForFunction(() => window.marionette && window.marionette.connected, null, { timeout: 30000 });
-// a recognized kick or punch, captured while the clip plays
-await page.waitForFunction(() => {
-  const g = window.marionette.lastGesture;
-  return g && g.event === 'recognized' && window.marionette.lastPose && window.marionette.lastPose.t > g.t + 0.8;
-}, null, { timeout: 90000, polling: 100 });
-await save('live-recognized');
+// The demo's story (data/demo/README.md), one shot per step, each while its motion plays: the
+// line over the avatar says which step it is.
+const story_shot = async (file, kind, pattern, after_s) => {
+  await page.waitForFunction(([k, p]) => { const s = window.marionette.story; return s && s.kind === k && new RegExp(p).test(s.line); },
+    [kind, pattern], { timeout: 90000, polling: 100 });
+  const t = await page.evaluate(() => window.marionette.lastPose.t);
+  await page.waitForFunction((t0) => window.marionette.lastPose.t > t0, t + after_s, { timeout: 20000, polling: 100 });
+  await save(file);
+};
+await story_shot('live-recognized', 'recognized', '^digit1 recognized', 0.6);
+await story_shot('live-early', 'early', '^digit4 recognized early', 0.4);
+await story_shot('live-rejected', 'rejected', '^rejected', 0.3);
+await story_shot('live-puppetry', 'puppetry', '^live puppetry', 1.5);
 // The Connect tab with a sensor on TCP fed by `marionette simulate` (a distorted board, so the
 // calibrations have something to find): the form and where each value comes from, a refused
 // port, the live view, and the calibrations when the daemon has them. The demo's replay comes back

@@ -29,11 +29,13 @@ const train_reps = [1, 2, 3, 4, 5];
 const replay_reps = [11, 12, 13];
 const gap_s = 0.02;  // between recordings, about one sample period
 
-// The demo's story, in the order it plays (README.md, "The story"): a digit 1 recognized and
+// The demo's story, in the order it plays (README.md, "The story"): a digit 1 (from 0.35 s, after
+// the hand settled from what came before the recording; fused from a standing start, that motion
+// was a 0.3 s segment that is no gesture, the first verdict a newcomer would see) recognized and
 // punched, a digit 4 recognized early and kicked, a digit 8 (no template) rejected, and a board
 // turned by hand for 15 s (BROAD trial 2) that the left arm follows. A full pose reset (button
 // bit 2) in the rest before each device's motion makes the hand as it is there the puppet's rest.
-export const story = (process.env.DEMO_STORY || 'digit1/16,digit4/10,digit8/12,broad:02@36-50').split(',');
+export const story = (process.env.DEMO_STORY || 'digit1/16@0.35,digit4/10,digit8/12,broad:02@36-50').split(',');
 const story_resets = new Map([[story[0], 0.2], [story[story.length - 1], 2.5]]);  // part: s into it
 const broad_every = 5;  // 285.7 Hz / 5 = 57 Hz, about the phone's rate
 const sample_header = 't,ax_ms2,ay_ms2,az_ms2,gx_rads,gy_rads,gz_rads,mx_ut,my_ut,mz_ut';
@@ -81,8 +83,9 @@ function part_rows(entry, recs) {
 // `split`: each part gets its own header line, so the replay starts a new stream there and fusion
 // starts afresh (docs/protocol.md): each recording is fused as when it was recorded, instead of
 // gliding from one recording's last orientation to the next one's first as if the hand had moved.
-// `buttons(entry, t)`: a buttons column, its value for a row t s into its part.
-function write_stream(file, order, recs, { note, split = 'none', buttons = null }) {
+// `buttons(entry, t)`: a buttons column, its value for a row t s into its part. `lead_in`: a part
+// that starts later than its recording is a lead-in of rest (the train file's), not that recording.
+function write_stream(file, order, recs, { note, split = 'none', buttons = null, lead_in = true }) {
   const device = (entry) => (entry.startsWith('broad:') ? 'board' : 'phone');
   const header = sample_header + (buttons ? ',buttons' : '');
   const out = [`# ${note}; order: ${order.join(' ')}`];
@@ -100,7 +103,7 @@ function write_stream(file, order, recs, { note, split = 'none', buttons = null 
       out.push(cells.join(','));
     }
     offset += last + gap_s;
-    const recording = entry.startsWith('broad:') ? 'puppetry' : from ? 'lead-in' : entry;
+    const recording = entry.startsWith('broad:') ? 'puppetry' : from && lead_in ? 'lead-in' : entry.split('@')[0];
     windows.push({ recording, start: t0, end: offset - gap_s });
   }
   fs.writeFileSync(file, out.join('\n') + '\n');
@@ -122,7 +125,7 @@ function make_csv() {
     return 4;
   };
   const story_windows = write_stream(path.join(here, 'story.csv'), story, recs,
-    { note: 'android-digits (MIT) and BROAD trial 2 (CC BY 4.0) excerpts, see README.md', split: 'device', buttons: press });
+    { note: 'android-digits (MIT) and BROAD trial 2 (CC BY 4.0) excerpts, see README.md', split: 'device', buttons: press, lead_in: false });
   fs.writeFileSync(path.join(here, 'windows.json'), JSON.stringify({ train, replay, story: story_windows }, null, 1) + '\n');
   console.log(`train ${train.length} recordings, replay ${replay.length} recordings, story ${story_windows.length} parts`);
 }

@@ -91,19 +91,17 @@ TEST(DemoStory, EveryPassTellsTheStoryInOrder) {
     };
     SCOPED_TRACE("pass " + std::to_string(n));
 
-    // 1. digit1/16: recognized at its end, with the speed and amplitude the punch takes from it.
+    // 1. digit1/16: the pass's first verdict, recognized at its end, with the speed and amplitude
+    // the punch takes from it.
     ASSERT_EQ(parts[0].recording, "digit1/16");
     const auto first = verdicts_in(parts[0]);
-    const auto recognized =
-        std::find_if(first.begin(), first.end(), [](const json& e) { return e["event"] == "recognized"; });
-    ASSERT_NE(recognized, first.end()) << json(first).dump();
+    ASSERT_EQ(first.size(), 1u) << json(first).dump();
+    const auto recognized = first.begin();
+    ASSERT_EQ((*recognized)["event"], "recognized") << recognized->dump();
     EXPECT_EQ((*recognized)["name"], "digit1");
     EXPECT_FALSE(early_partial(*recognized)) << "digit1 is recognized at its end, not early";
     EXPECT_GT((*recognized)["features"]["speed"].get<double>(), 1.2);
     EXPECT_LT((*recognized)["features"]["amplitude"].get<double>(), 0.8);
-    // The phone's first 0.3 s (fused from a standing start) is the only other verdict, and no gesture.
-    for (const auto& e : first)
-      if (e["event"] == "rejected") EXPECT_TRUE(e["candidates"].empty()) << e.dump();
 
     // 2. digit4/10: recognized, a partial within its threshold over a second before its end.
     const auto second = verdicts_in(parts[1]);

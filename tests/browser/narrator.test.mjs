@@ -96,3 +96,18 @@ test('before the page knows the mappings, a recognition claims nothing about the
   turning(n, 5, 8, 90);
   assert.equal(n.kind, 'recognized', 'no puppetry told without knowing of a puppetry mapping');
 });
+
+test('a recognition told before the mappings arrived is told again with its motion', () => {
+  const element = { textContent: '', dataset: {} };
+  let known = null;
+  const n = new narrator(element, { mappings: () => known });
+  n.on_gesture(recognized('digit1', 3));
+  n.mappings_known();  // still unknown: nothing changes
+  assert.equal(n.line, 'digit1 recognized (distance 1.50 ≤ threshold 2.50)');
+  known = mappings;
+  n.mappings_known();
+  assert.equal(n.line, 'digit1 recognized: punch, 1.6x faster, amplitude 0.3x (distance 1.50 ≤ threshold 2.50)');
+  assert.equal(n.history.length, 2);
+  n.mappings_known();  // told once
+  assert.equal(n.history.length, 2);
+});

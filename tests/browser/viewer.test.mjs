@@ -111,10 +111,10 @@ test('it connects, frames increase and the scene is drawn', async () => {
 });
 
 test('a gesture from the replayed recording appears in the page', async () => {
-  // The story (data/demo/story.csv) recognizes digit1 at about 3 s and digit4 at 10 s of its 29 s.
-  // The nearest templates shown are the latest verdict's, and the loop also has rejected segments
-  // with none (the board's 10 s of motion, the phone's first 0.3 s), so the page is read, in one go,
-  // at a moment when its latest verdict is a recognition.
+  // The story (data/demo/story.csv) recognizes digit1 at about 2.5 s and digit4 at 9.5 s of its 29 s.
+  // The nearest templates shown are the latest verdict's, and the loop also has a rejected segment
+  // with none (the board's 10 s of motion), so the page is read, in one go, at a moment when its
+  // latest verdict is a recognition.
   const shown = await poll(() => page.evaluate(() => {
     const verdict = document.querySelector('#gesture-log li.recognized, #gesture-log li.rejected');
     return { recognized: !!verdict && verdict.classList.contains('recognized'), line: verdict && verdict.textContent,

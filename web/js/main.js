@@ -365,6 +365,10 @@ async function start() {
   // request): waiting for the pipeline first left a window in which Save submitted the mapping
   // form natively and reloaded the page.
   author.init_done = author.init();
+  author.init_done.then(() => {
+    story.mappings_known();
+    state.story = { kind: story.kind, line: story.line, history: story.history };
+  });
   calibration.init();
   await Promise.all([refresh_pipeline(), author.init_done, sensor.init()]);
 }

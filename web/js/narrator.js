@@ -27,6 +27,7 @@ export class narrator {
     this.kind = '';            // what the line tells: recognized, early, rejected, no-gesture, puppetry
     this.line = '';
     this.history = [];         // the latest lines told, oldest first: [{kind, line, t}]
+    this.untold_ = null;       // a recognition told before the mappings were known
   }
 
   gesture_mapping_(name) {
@@ -70,12 +71,26 @@ export class narrator {
   }
 
   on_recognized_(e) {
-    const f = e.features || {};
-    const why = `distance ${fixed(e.distance)} ≤ threshold ${fixed(e.threshold)}`;
-    const m = this.gesture_mapping_(e.name);
     const early = this.segment_ && this.segment_.early && this.segment_.early.name === e.name ? this.segment_.early : null;
     this.segment_ = null;
     this.said_at_ = e.t;
+    // Told before the page knew the mappings: told again, with its motion, once it does.
+    this.untold_ = this.mappings_() === null ? { e, early } : null;
+    this.tell_recognized_(e, early);
+  }
+
+  // The page has the mappings now (main.js calls this after loading them).
+  mappings_known() {
+    if (!this.untold_ || this.mappings_() === null || this.kind !== 'recognized') return;
+    const { e, early } = this.untold_;
+    this.untold_ = null;
+    this.tell_recognized_(e, early);
+  }
+
+  tell_recognized_(e, early) {
+    const f = e.features || {};
+    const why = `distance ${fixed(e.distance)} ≤ threshold ${fixed(e.threshold)}`;
+    const m = this.gesture_mapping_(e.name);
     if (!m) {
       const known = this.mappings_() !== null;
       this.say_('recognized', `${e.name} recognized (${why})${known ? '; no mapping plays a motion for it' : ''}`, e.t);

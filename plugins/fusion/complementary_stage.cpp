@@ -120,11 +120,7 @@ mar_status complementary_stage::process(const mar_message& message) {
   if (discontinuity) {
     // A new stream: the orientation starts again from this sample; the gyro bias belongs to the
     // sensor and is kept, unless the stream may come from another sensor.
-    const bool same_sensor = (in.flags & MAR_IMU_OTHER_SENSOR) == 0;
-    const vec3 bias = engine_.gyro_bias();
-    const double sigma = engine_.gyro_bias_sigma();
-    engine_.reset(same_sensor);
-    if (same_sensor) engine_.restore_gyro_bias(bias, sigma);
+    engine_.reset(/*keep_gyro_bias=*/(in.flags & MAR_IMU_OTHER_SENSOR) == 0);
     host().count("discontinuities");
   }
   last_t_ = in.t;

@@ -1,5 +1,6 @@
 #include "gesture_csv.hpp"
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -80,7 +81,8 @@ labelled_file read_labelled_csv(const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(path + ": empty file");
   const auto header = split_line(line);
-  int col_user = -1, col_gesture = -1, col_rep = -1, col_t = -1, col_session = -1, col_split = -1;
+  int col_user = -1, col_gesture = -1, col_rep = -1, col_t = -1, col_session = -1, col_split = -1,
+      col_button = -1;
   std::vector<std::pair<int, column_map>> channels;
   labelled_file file;
   for (int i = 0; i < static_cast<int>(header.size()); ++i) {
@@ -97,6 +99,8 @@ labelled_file read_labelled_csv(const std::string& path) {
       col_session = i;
     else if (h == "split")
       col_split = i;
+    else if (h == "button")
+      col_button = i;
     else {
       const column_map m = map_column(h);
       channels.emplace_back(i, m);
@@ -105,12 +109,16 @@ labelled_file read_labelled_csv(const std::string& path) {
       if (m.target == column_map::gyro) file.has_gyro = true;
       if (m.target == column_map::mag) file.has_mag = true;
       if (m.target == column_map::quat) file.has_quaternion = true;
-      if (m.target == column_map::extra) ++file.extra_channels;
+      if (m.target == column_map::extra) {
+        ++file.extra_channels;
+        file.extra_names.push_back(h);
+      }
     }
   }
   for (auto [col, name] : {std::pair{col_user, "user"}, std::pair{col_gesture, "gesture"},
                            std::pair{col_rep, "repetition"}, std::pair{col_t, "t"}})
     if (col < 0) throw std::runtime_error(path + ": missing required column \"" + name + "\"");
+  file.has_button = col_button >= 0;
   if (channels.empty()) throw std::runtime_error(path + ": no channel columns");
 
   std::map<std::string, std::size_t> index;
@@ -175,10 +183,62 @@ labelled_file read_labelled_csv(const std::string& path) {
     if (!frames.empty() && f.t < frames.back().t)
       throw std::runtime_error(path + ":" + std::to_string(line_no) +
                                ": t goes backwards within a recording");
+    if (col_button >= 0) {
+      double held = 0.0;
+      if (!parse_double(cells[col_button], held) || !std::isfinite(held))
+        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": button is not a number: \"" +
+                                 cells[col_button] + "\"");
+      const uint32_t before = frames.empty() ? 0u : frames.back().buttons;
+      f.buttons = held != 0.0 ? MAR_BUTTON_GESTURE : 0u;
+      f.pressed = f.buttons & ~before;
+      f.released = before & ~f.buttons;
+    }
     frames.push_back(std::move(f));
   }
   if (file.recordings.empty()) throw std::runtime_error(path + ": no data rows");
   return file;
+}
+
+void write_labelled_csv(std::ostream& out, const labelled_file& file) {
+  auto has_key = [&](const char* k) {
+    return std::any_of(file.recordings.begin(), file.recordings.end(),
+                       [&](const labelled_recording& r) { return !r.key(k).empty(); });
+  };
+  std::vector<std::string> keys;
+  for (const char* k : {"split", "user", "session", "gesture", "repetition"})
+    if (has_key(k) || std::string(k) == "user" || std::string(k) == "gesture" ||
+        std::string(k) == "repetition")
+      keys.emplace_back(k);
+  std::string header;
+  for (const auto& k : keys) header += k + ",";
+  header += "t";
+  if (file.has_accel) header += ",ax_ms2,ay_ms2,az_ms2";
+  if (file.has_gyro) header += ",gx_rads,gy_rads,gz_rads";
+  if (file.has_mag) header += ",mx_ut,my_ut,mz_ut";
+  for (const auto& e : file.extra_names) header += "," + e;
+  if (file.has_button) header += ",button";
+  out << header << "\n";
+  auto number = [](double v) { return std::isnan(v) ? std::string() : fmt::format("{:.9g}", v); };
+  for (const auto& r : file.recordings)
+    for (const auto& f : r.frames) {
+      std::string row;
+      for (const auto& k : keys) row += (k == "gesture" ? r.gesture : r.key(k)) + ",";
+      row += fmt::format("{:.6f}", f.t);
+      auto cell = [&](double v) {
+        row += ',';
+        row += number(v);
+      };
+      auto vec = [&](const vec3& v) {
+        for (double x : v) cell(x);
+      };
+      if (file.has_accel) vec(f.accel);
+      if (file.has_gyro) vec(f.gyro);
+      if (file.has_mag) vec(f.mag);
+      for (std::size_t k = 0; k < file.extra_names.size(); ++k)
+        cell(k < f.extra.size() ? f.extra[k] : not_a_number);
+      if (file.has_button) row += (f.buttons & MAR_BUTTON_GESTURE) ? ",1" : ",0";
+      out << row << "\n";
+    }
 }
 
 }  // namespace marionette::recognizer

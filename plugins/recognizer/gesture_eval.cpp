@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -100,6 +102,22 @@ std::vector<fold> make_folds(const labelled_file& file, const gesture_eval_optio
   throw bad_input("--protocol: unknown protocol \"" + o.protocol + "\" (use split, within or leave-one-out)");
 }
 
+// The recordings as the segmenter cut them (from the fused frames with --fusion), raw channels.
+void write_cut(const labelled_file& file, const segmentation_settings& s, const std::string& path) {
+  labelled_file cut = file;
+  for (auto& r : cut.recordings) r.frames = gesture_frames(r.frames, s);
+  const std::string temp = path + ".partial";
+  {
+    std::ofstream out(temp, std::ios::trunc);
+    write_labelled_csv(out, cut);
+    out.flush();
+    if (!out) throw bad_input("--cut: cannot write " + path);
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, path, ec);
+  if (ec) throw bad_input("--cut: cannot write " + path + ": " + ec.message());
+}
+
 }  // namespace
 
 int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostream& err) {
@@ -143,7 +161,9 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
       throw bad_input("--fusion needs gyroscope and accelerometer columns (gx,gy,gz and ax,ay,az)");
 
     const bool explicit_channels = params.contains("features") && params["features"].contains("channels");
+    if (o.presegmented) settings.segmentation.mode = "off";
     preparation prep = prepare_recordings(file, settings, o.fusion, explicit_channels);
+    if (!o.cut_csv.empty()) write_cut(file, settings.segmentation, o.cut_csv);
     const auto folds = make_folds(file, o);
 
     // Classes in order of first appearance.

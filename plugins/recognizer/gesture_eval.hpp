@@ -18,6 +18,10 @@ struct gesture_eval_options {
   bool closed_set = false;         // the nearest template always wins
   bool open_set = false;           // also classify each test recording without its own class
   bool fusion = false;             // run the fusion stage over gyro+accel(+mag) first
+  // Each recording is one whole gesture, cut by whoever made the file: the segmenter does not
+  // cut it again (its automatic detection of such recordings should agree, docs/recognizer.md).
+  bool presegmented = false;
+  std::string cut_csv;             // when set, the recordings as the segmenter cut them are written here
   bool json = false;               // one JSON object on `out`
   std::string params_json = "{}";  // the recognizer.dtw stage params
 };

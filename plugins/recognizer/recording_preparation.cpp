@@ -22,6 +22,12 @@ std::vector<motion_frame> gesture_frames(const std::vector<motion_frame>& frames
   double start = stroke_start, end = stroke_end;
   if (!segments.front().by_button) start -= stroke_padding(s, stroke_end - stroke_start);
   if (!segments.back().by_button) end += stroke_trailing_padding(s, stroke_end - stroke_start);
+  // A recording with less rest at both ends than the temporal threshold (a pause that short would
+  // not end a gesture) is a whole gesture, cut there by whoever made it: a button, an editor, a
+  // file of gestures. The thresholds would cut its soft start and end, which padding only guesses.
+  const bool rest_before = segments.front().by_button || stroke_start - frames.front().t >= s.merge_gap;
+  const bool rest_after = segments.back().by_button || frames.back().t - stroke_end >= s.merge_gap;
+  if (!rest_before && !rest_after) return frames;
   std::vector<motion_frame> out;
   for (const auto& f : frames)
     if (f.t >= start && f.t <= end) out.push_back(f);

@@ -6,9 +6,23 @@
 namespace marionette::recognizer {
 
 double accel_magnitude(const motion_frame& f) {
-  if (known(f.linear_accel)) return norm(f.linear_accel);  // eq (13)
-  if (known(f.accel)) return std::fabs(norm(f.accel) - standard_gravity);
-  return not_a_number;
+  return known(f.linear_accel) ? norm(f.linear_accel) : not_a_number;  // eq (13)
+}
+
+raw_accel_magnitude::raw_accel_magnitude(const segmentation_settings& s)
+    : time_constant_(s.gyro_threshold > 0 ? s.accel_threshold / (standard_gravity * s.gyro_threshold) : 0.5) {
+}
+
+double raw_accel_magnitude::push(double t, const vec3& accel) {
+  if (!seen_) {
+    seen_ = true;
+    mean_ = accel;
+  } else {
+    const double k = 1.0 - std::exp(-std::max(0.0, t - last_t_) / time_constant_);
+    for (int i = 0; i < 3; ++i) mean_[i] += k * (accel[i] - mean_[i]);
+  }
+  last_t_ = t;
+  return norm({accel[0] - mean_[0], accel[1] - mean_[1], accel[2] - mean_[2]});
 }
 
 double gyro_magnitude(const motion_frame& f) {
@@ -24,7 +38,8 @@ double stroke_trailing_padding(const segmentation_settings& s, double stroke_dur
   return std::min(stroke_padding(s, stroke_duration), s.merge_gap);
 }
 
-segmenter::segmenter(segmentation_settings settings) : settings_(std::move(settings)) {}
+segmenter::segmenter(segmentation_settings settings)
+    : settings_(std::move(settings)), raw_accel_(settings_) {}
 
 void segmenter::reset() {
   active_ = started_ = button_ = moving_ = false;
@@ -51,7 +66,12 @@ segment_event segmenter::push(const motion_frame& f) {
   const double dt = seen_ ? std::max(0.0, f.t - last_t_) : 0.0;
   seen_ = true;
   last_t_ = f.t;
-  const double a = accel_magnitude(f), g = gyro_magnitude(f);
+  // Without fusion: with a gyroscope, which sees the turns, the accelerometer's part is the
+  // pushes, ||accel| - g|; without one it must see the turns as well.
+  const double g = gyro_magnitude(f);
+  double a = accel_magnitude(f);
+  if (std::isnan(a) && known(f.accel))
+    a = std::isnan(g) ? raw_accel_.push(f.t, f.accel) : std::fabs(norm(f.accel) - standard_gravity);
   has_gyro_ = !std::isnan(g);
   const bool accel_moving = !std::isnan(a) && a > settings_.accel_threshold;
   const bool gyro_moving = !std::isnan(g) && g > settings_.gyro_threshold;

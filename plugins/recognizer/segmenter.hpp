@@ -51,10 +51,29 @@ struct segment_event {
   bool by_button = false;
 };
 
-// AccelMag (eq 13) of a frame: |gravity-free acceleration|, or ||accel| - g| without fusion; NaN
-// when unknown. GyroMag (eq 14): |gyro|.
+// AccelMag (eq 13) of a frame: |gravity-free acceleration|; NaN when the frame has none (no
+// fusion: the segmenter then uses the raw accelerometer, below). GyroMag (eq 14): |gyro|.
 double accel_magnitude(const motion_frame& f);
 double gyro_magnitude(const motion_frame& f);
+
+// AccelMag without fusion and without a gyroscope: the accelerometer's distance from its own slow
+// mean, which stands for gravity. ||accel| - g| (used when a gyroscope sees the turns) is blind
+// to a turn, since the magnitude of gravity does not change when the hand turns, and reads a
+// scale error as motion; this sees both turns and pushes. A mean with
+// time constant tau lags a turn at rate w by about g w tau, so tau = accel_threshold / (g x
+// gyro_threshold) sees a turn as moving from the rate where a gyroscope would. Not thread-safe.
+class raw_accel_magnitude {
+ public:
+  explicit raw_accel_magnitude(const segmentation_settings& s);
+  double push(double t, const vec3& accel);
+  void reset() { seen_ = false; }
+
+ private:
+  double time_constant_;
+  bool seen_ = false;
+  double last_t_ = 0.0;
+  vec3 mean_{};
+};
 
 // The online segmenter: one push per sample, in time order. Not thread-safe.
 class segmenter {
@@ -74,6 +93,7 @@ class segmenter {
   void reset();
 
   segmentation_settings settings_;
+  raw_accel_magnitude raw_accel_;
   bool active_ = false, started_ = false, button_ = false;
   double start_t_ = 0.0, last_active_t_ = 0.0, last_t_ = 0.0, gyro_time_ = 0.0;
   bool has_gyro_ = false;

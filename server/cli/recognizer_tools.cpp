@@ -21,6 +21,10 @@ void add_recognizer_tools(CLI::App& app, tool_list& tools) {
   c->add_flag("--closed-set", options->closed_set, "No null class: the nearest template always wins");
   c->add_flag("--open-set", options->open_set, "Also test each recording without its own class");
   c->add_flag("--fusion", options->fusion, "Run the fusion stage first (the paper's features)");
+  c->add_flag("--presegmented", options->presegmented,
+              "Each recording is one whole gesture: the segmenter does not cut it");
+  c->add_option("--cut", options->cut_csv,
+                "Also write the recordings as the segmenter cut them to this labelled CSV");
   c->add_option("--params", options->params_json, "recognizer.dtw params as JSON");
   c->add_flag("--json", options->json, "One JSON object on stdout");
   tools.push_back({c, [options, group] {

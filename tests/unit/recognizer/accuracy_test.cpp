@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "gesture_csv.hpp"
 #include "gesture_eval.hpp"
 
 using namespace marionette::recognizer;
@@ -73,7 +76,9 @@ TEST(RecognizerAccuracy, AndroidDigitsWithinUser) {
   o.fusion = true;
   const auto fused = eval(o);
   EXPECT_EQ(fused["features"], nlohmann::json({"linear_accel_local", "gyro", "tilt"}));
-  EXPECT_EQ(fused["segmented"], 300);
+  // 21 strokes fill their 5 s window, with less rest at both ends than a pause that would end a
+  // gesture: kept whole, as a recording of one whole gesture would be.
+  EXPECT_EQ(fused["segmented"], 279);
   EXPECT_EQ(fused["adopted"], 199);
   EXPECT_NEAR(fused["accuracy"].get<double>(), 0.960, 0.01);
   // Open set with the default threshold rule: genuine gestures kept and unknown ones rejected,
@@ -124,6 +129,44 @@ TEST(RecognizerAccuracy, AndroidDigitsWithoutTemplateAdaptation) {
   const auto open = eval(o);
   EXPECT_NEAR(open["accuracy"].get<double>(), 0.832, 0.01);
   EXPECT_NEAR(open["unknown_rejected"].get<double>(), 0.928, 0.01);
+}
+
+TEST(RecognizerAccuracy, StrokesCutFromTheirWindowsAreWholeGesturesAlsoWithAnAccelerometerAlone) {
+  // The digits cut at their strokes (the thresholds on the fused motion, no padding) and written
+  // with their raw channels: a file of whole gestures, as a button or an editor makes them.
+  const auto strokes = (std::filesystem::temp_directory_path() / "marionette-strokes.csv").string();
+  gesture_eval_options cut = android_digits_within_user();
+  cut.fusion = true;
+  cut.cut_csv = strokes;
+  cut.params_json = R"({"segmentation": {"padding": 0}})";
+  eval(cut);
+  gesture_eval_options o = android_digits_within_user();
+  o.csv = strokes;
+  o.closed_set = true;
+  const auto detected = eval(o);
+  EXPECT_EQ(detected["segmented"], 0);  // the detection agrees with --presegmented
+  EXPECT_EQ(detected["features"], nlohmann::json({"accel", "gyro"}));
+  o.presegmented = true;
+  EXPECT_EQ(eval(o)["accuracy"], detected["accuracy"]);
+  EXPECT_NEAR(detected["accuracy"].get<double>(), 0.884, 0.01);
+
+  // The same strokes with the accelerometer alone. ||a| - g| does not see a turn, and cut most of
+  // the strokes down to their pushes (56.8 %); the accelerometer's distance from its slow mean
+  // sees both (docs/recognizer.md, "Generality").
+  auto file = read_labelled_csv(strokes);
+  file.has_gyro = file.has_mag = false;
+  const auto accel = (std::filesystem::temp_directory_path() / "marionette-strokes-accel.csv").string();
+  {
+    std::ofstream out(accel);
+    write_labelled_csv(out, file);
+  }
+  o.csv = accel;
+  o.presegmented = false;
+  const auto alone = eval(o);
+  EXPECT_EQ(alone["features"], nlohmann::json({"accel"}));
+  EXPECT_NEAR(alone["accuracy"].get<double>(), 0.924, 0.01);
+  std::filesystem::remove(strokes);
+  std::filesystem::remove(accel);
 }
 
 TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "recording_preparation.hpp"
 #include "segmenter.hpp"
 
@@ -108,4 +111,53 @@ TEST(RecognizerSegmenter, PaddingExtendsTheCutByAFractionOfTheStrokeWithinTheRec
   const auto bare = gesture_frames(frames_with({{1.0, 2.0}}, 4.0), s);
   EXPECT_NEAR(bare.front().t, 1.0, 1e-6);
   EXPECT_NEAR(bare.back().t, 2.0, 1e-6);
+}
+
+TEST(RecognizerSegmenter, ARecordingWithoutRestAtItsEndsIsAWholeGesture) {
+  segmentation_settings s;  // merge_gap 0.3 s
+  bool cut = true;
+  // A 1 s stroke from 0.25 s to 1.25 s of a 1.5 s recording: less rest at both ends than a pause
+  // that would end a gesture, so it is the gesture as its maker cut it, kept whole (the thresholds
+  // and 0.15 s of padding would have cut 0.1 s off each end).
+  const auto whole = frames_with({{0.25, 1.25}}, 1.5);
+  EXPECT_EQ(gesture_frames(whole, s, nullptr, &cut).size(), whole.size());
+  EXPECT_FALSE(cut);
+  // Rest after the stroke: a window, cut at both ends by the thresholds plus padding.
+  const auto windowed = gesture_frames(frames_with({{0.2, 1.5}}, 3.0), s, nullptr, &cut);
+  EXPECT_TRUE(cut);
+  EXPECT_NEAR(windowed.front().t, 0.2 - 0.195, 0.011);
+  EXPECT_NEAR(windowed.back().t, 1.5 + 0.195, 0.011);
+  // With a shorter temporal threshold the same 0.25 s are rest, and the stroke is cut.
+  s.merge_gap = 0.2;
+  EXPECT_NEAR(gesture_frames(whole, s, nullptr, &cut).front().t, 0.25 - 0.15, 0.011);
+  EXPECT_TRUE(cut);
+}
+
+TEST(RecognizerSegmenter, WithoutFusionTheAccelerometerAloneSeesATurn) {
+  // An accelerometer-only recording (no linear acceleration, no gyro): held still for 1 s, turned
+  // by 90 degrees over 0.6 s (gravity moves from z to x; its magnitude does not change), held
+  // again. The accelerometer reads 6 % high throughout, as a phone's may: a scale error is not
+  // motion.
+  std::vector<motion_frame> frames;
+  for (int i = 0; i <= 300; ++i) {
+    motion_frame f;
+    f.t = i * 0.01;
+    const double angle = std::clamp((f.t - 1.0) / 0.6, 0.0, 1.0) * 1.5707963267948966;
+    const double g = 1.06 * standard_gravity;
+    f.accel = {g * std::sin(angle), 0.0, g * std::cos(angle)};
+    frames.push_back(f);
+  }
+  const auto segments = find_segments(frames, {});
+  ASSERT_EQ(segments.size(), 1u);
+  EXPECT_NEAR(segments[0].start_t, 1.0, 0.15);
+  // It ends once the slow mean that stands for gravity has caught up: within two time constants
+  // (0.57 s with the default thresholds) for a turn at 7 times the threshold's rate.
+  EXPECT_GT(segments[0].end_t, 1.5);
+  EXPECT_LT(segments[0].end_t, 1.6 + 2 * 0.573);
+  // A turn slower than the gyroscope threshold (20 deg/s) is rest, as it would be with a gyro.
+  for (auto& f : frames) {
+    const double angle = std::clamp(f.t / 3.0, 0.0, 1.0) * 0.8;  // 15 deg/s
+    f.accel = {standard_gravity * std::sin(angle), 0.0, standard_gravity * std::cos(angle)};
+  }
+  EXPECT_TRUE(find_segments(frames, {}).empty());
 }

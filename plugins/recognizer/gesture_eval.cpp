@@ -102,6 +102,12 @@ std::vector<fold> make_folds(const labelled_file& file, const gesture_eval_optio
   throw bad_input("--protocol: unknown protocol \"" + o.protocol + "\" (use split, within or leave-one-out)");
 }
 
+nlohmann::json finite_or_null(const vec3& v) {
+  nlohmann::json out = nlohmann::json::array();
+  for (double x : v) out.push_back(std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr));
+  return out;
+}
+
 // The recordings as the segmenter cut them (from the fused frames with --fusion), raw channels.
 void write_cut(const labelled_file& file, const segmentation_settings& s, const std::string& path) {
   labelled_file cut = file;
@@ -175,6 +181,15 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
     long tested = 0, correct = 0, rejected = 0, unknown_tested = 0, unknown_rejected = 0, adopted = 0;
     std::size_t comparisons = 0;
     double seconds = 0.0;
+    nlohmann::json details = nlohmann::json::array();
+    auto ranked = [&](const classification& r, const std::vector<std::size_t>& class_of) {
+      nlohmann::json out = nlohmann::json::array();
+      for (const auto& c : r.candidates)
+        out.push_back({{"class", names[class_of[c.class_index]]},
+                       {"distance", c.distance},
+                       {"threshold", c.threshold}});
+      return out;
+    };
 
     for (const fold& f : folds) {
       std::vector<gesture_class> classes(nc);
@@ -220,6 +235,19 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
           if (auto known = reclassify(r, s, skip)) return *known;
           return classify(trained, prep.samples[i].features, s, skip);
         };
+        nlohmann::json detail;
+        if (o.details) {
+          const auto& rec = file.recordings[i];
+          detail = {{"gesture", rec.gesture},
+                    {"user", rec.key("user")},
+                    {"session", rec.key("session")},
+                    {"repetition", rec.key("repetition")},
+                    {"predicted", col == nc ? nlohmann::json(nullptr) : nlohmann::json(names[col])},
+                    {"duration", prep.samples[i].duration},
+                    {"amplitude", prep.samples[i].amplitude},
+                    {"orientation", finite_or_null(prep.samples[i].orientation)},
+                    {"nearest", ranked(r, class_of_trained)}};
+        }
         if (o.open_set) {
           long skip = -1;
           for (std::size_t k = 0; k < class_of_trained.size(); ++k)
@@ -229,7 +257,12 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
           const classification u = again(open, skip);
           ++unknown_tested;
           if (!u.accepted) ++unknown_rejected;
+          if (o.details)
+            detail["without_its_class"] =
+                u.accepted ? nlohmann::json(names[class_of_trained[u.candidates.front().class_index]])
+                           : nlohmann::json(nullptr);
         }
+        if (o.details) details.push_back(std::move(detail));
         if (settings.training.recent_examples > 0) {
           // As the live stage does: what the null class accepts joins the class it was taken for.
           const classification a = settings.classifier.null_class ? r : [&] {
@@ -266,6 +299,7 @@ int run_gesture_eval(const gesture_eval_options& o, std::ostream& out, std::ostr
                        {"features", prep.feature_names},
                        {"segmented", prep.segmented}};
       if (settings.training.recent_examples > 0) j["adopted"] = adopted;
+      if (o.details) j["recordings"] = std::move(details);
       if (o.open_set)
         j["unknown_rejected"] =
             unknown_tested ? static_cast<double>(unknown_rejected) / static_cast<double>(unknown_tested)

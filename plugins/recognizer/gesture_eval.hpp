@@ -23,6 +23,7 @@ struct gesture_eval_options {
   bool presegmented = false;
   std::string cut_csv;             // when set, the recordings as the segmenter cut them are written here
   bool json = false;               // one JSON object on `out`
+  bool details = false;            // with json: each test recording's nearest classes and verdicts
   std::string params_json = "{}";  // the recognizer.dtw stage params
 };
 

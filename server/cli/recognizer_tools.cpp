@@ -27,6 +27,8 @@ void add_recognizer_tools(CLI::App& app, tool_list& tools) {
                 "Also write the recordings as the segmenter cut them to this labelled CSV");
   c->add_option("--params", options->params_json, "recognizer.dtw params as JSON");
   c->add_flag("--json", options->json, "One JSON object on stdout");
+  c->add_flag("--details", options->details,
+              "With --json: each test recording's nearest classes, their thresholds and the verdicts");
   tools.push_back({c, [options, group] {
                      options->group.clear();
                      for (size_t i = 0; i <= group->size();) {

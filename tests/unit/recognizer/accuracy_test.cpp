@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -167,6 +168,35 @@ TEST(RecognizerAccuracy, StrokesCutFromTheirWindowsAreWholeGesturesAlsoWithAnAcc
   EXPECT_NEAR(alone["accuracy"].get<double>(), 0.924, 0.01);
   std::filesystem::remove(strokes);
   std::filesystem::remove(accel);
+}
+
+TEST(RecognizerAccuracy, DetailsSayWhyEachRecordingWentWhereItWent) {
+  gesture_eval_options o;
+  o.csv = data + "racketsports/racketsports.csv";
+  o.templates = "all";
+  o.open_set = true;
+  o.details = true;
+  const auto j = eval(o);
+  ASSERT_EQ(j["recordings"].size(), j["tested"].get<std::size_t>());
+  long right = 0, rejected = 0, unknown_rejected = 0;
+  for (const auto& r : j["recordings"]) {
+    ASSERT_FALSE(r["nearest"].empty());
+    const auto& first = r["nearest"][0];
+    // The verdict follows from the nearest class, its distance and its threshold.
+    if (first["distance"].get<double>() <= first["threshold"].get<double>())
+      EXPECT_EQ(r["predicted"], first["class"]);
+    else
+      EXPECT_TRUE(r["predicted"].is_null());
+    for (std::size_t k = 1; k < r["nearest"].size(); ++k)
+      EXPECT_LE(r["nearest"][k - 1]["distance"].get<double>(), r["nearest"][k]["distance"].get<double>());
+    right += r["predicted"] == r["gesture"];
+    rejected += r["predicted"].is_null();
+    unknown_rejected += r["without_its_class"].is_null();
+    EXPECT_GT(r["duration"].get<double>(), 0.0);
+  }
+  EXPECT_EQ(right, std::lround(j["accuracy"].get<double>() * j["tested"].get<double>()));
+  EXPECT_EQ(rejected, j["rejected"]);
+  EXPECT_EQ(unknown_rejected, std::lround(j["unknown_rejected"].get<double>() * j["tested"].get<double>()));
 }
 
 TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {

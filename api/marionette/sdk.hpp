@@ -330,7 +330,7 @@ class rest_service {
     if (!consumes)
       consumes = method == "POST" || method == "PUT" || method == "PATCH" ? "application/json" : "";
     entries_.push_back(
-        {std::move(method), std::move(pattern), mutating, std::move(fn), {}, std::move(*consumes)});
+        {std::move(method), std::move(pattern), mutating, std::move(fn), {}, std::move(*consumes), {}});
     publish_routes();
   }
   // A route whose costly part needs none of the stage's state, such as reading a large body and
@@ -342,6 +342,24 @@ class rest_service {
                     std::optional<std::string> consumes = std::nullopt) {
     add(std::move(method), std::move(pattern), mutating, nullptr, std::move(consumes));
     entries_.back().prepare = std::move(prepare);
+  }
+  // A route whose costly part needs a snapshot of the stage's state, such as retraining a class
+  // with one more example: `snapshot` runs on the pipeline thread and takes what the work needs,
+  // the step it returns runs on the worker thread, and the step that returns runs on the pipeline
+  // thread again and answers (after checking that what it computed from is still current). An
+  // http_error of any step is the answer. With a host older than ABI 1.4 all three run inside
+  // handle().
+  using computed_step = std::function<std::function<http_response()>()>;
+  using staged_handler = std::function<computed_step(const http_request&)>;
+  void add_staged(std::string method, std::string pattern, bool mutating, staged_handler snapshot,
+                  std::optional<std::string> consumes = std::nullopt) {
+    add(std::move(method), std::move(pattern), mutating, nullptr, std::move(consumes));
+    entries_.back().staged = std::move(snapshot);
+  }
+  bool staged(uint32_t route) const { return route < entries_.size() && entries_[route].staged; }
+  // The route's snapshot, on the pipeline thread: the step for the worker. Throws what it throws.
+  computed_step snapshot(uint32_t route, const http_request& request) const {
+    return entries_[route].staged(request);
   }
   bool prepared(uint32_t route) const { return route < entries_.size() && entries_[route].prepare; }
   // The route's preparation, on the calling thread: what is left to run on the pipeline thread.
@@ -390,6 +408,7 @@ class rest_service {
     const entry& e = entries_[route];
     if (e.prepare)  // here, with a host that cannot answer later
       return run(raw, host, tickets, [&] { return e.prepare(request)(); });
+    if (e.staged) return run(raw, host, tickets, [&] { return e.staged(request)()(); });
     return run(raw, host, tickets, [&] { return e.fn(request); });
   }
   static http_request view_of(const mar_http_request& raw) {
@@ -426,6 +445,7 @@ class rest_service {
     handler fn;
     prepared_handler prepare;  // add_prepared's routes
     std::string consumes;
+    staged_handler staged;  // add_staged's routes
   };
   static void log_failure(const host_ref& host, const mar_http_request& raw, const char* what) noexcept {
     try {
@@ -609,6 +629,24 @@ inline void answer_after_writes(stage& object, const mar_http_request& request,
                                 const mar_http_responder* responder, http_response r,
                                 std::vector<write_ticket_ptr> tickets, bool deferred);
 
+// [worker thread] Runs a route's last step on the pipeline thread and answers `later` once its
+// writes are durable; counted by the stage until it has run (a stopped pipeline: 503).
+inline void hand_on(stage& object, std::shared_ptr<owned_request> owned, const mar_http_responder* later,
+                    std::function<http_response()> apply) {
+  const host_ref host = object.host();
+  object.apply_handed_on();
+  const bool posted = host.post([&object, owned, later, host, apply = std::move(apply)] {
+    std::vector<write_ticket_ptr> tickets;
+    http_response r = rest_service::run(owned->raw, host, &tickets, apply);
+    answer_after_writes(object, owned->raw, later, std::move(r), std::move(tickets), true);
+    object.apply_finished();
+  });
+  if (!posted) {
+    object.apply_finished();
+    respond_now(later, http_response::error(503, "stopping", "the pipeline has stopped"));
+  }
+}
+
 // A prepared route: prepare on the worker, then the rest on the pipeline thread, answered later.
 inline bool handle_prepared(stage& object, uint32_t route, const mar_http_request* request,
                             const mar_http_responder* responder) {
@@ -624,17 +662,37 @@ inline bool handle_prepared(stage& object, uint32_t route, const mar_http_reques
       return http_response{};
     });
     if (!apply) return respond_now(later, refused);
-    object.apply_handed_on();
-    const bool posted = host.post([&object, owned, later, host, apply = std::move(apply)] {
-      std::vector<write_ticket_ptr> tickets;
-      http_response r = rest_service::run(owned->raw, host, &tickets, apply);
-      answer_after_writes(object, owned->raw, later, std::move(r), std::move(tickets), true);
-      object.apply_finished();
+    hand_on(object, owned, later, std::move(apply));
+  });
+  return true;
+}
+
+// A staged route: the snapshot here (pipeline thread), the work on the worker, the rest on the
+// pipeline thread again, answered later.
+inline bool handle_staged(stage& object, uint32_t route, const mar_http_request* request,
+                          const mar_http_responder* responder) {
+  const host_ref host = object.host();
+  if (!object.rest().staged(route) || !host.defers_responses()) return false;
+  rest_service::computed_step compute;
+  const http_response refused = rest_service::run(*request, host, nullptr, [&] {
+    compute = object.rest().snapshot(route, rest_service::view_of(*request));
+    return http_response{};
+  });
+  if (!compute) {
+    respond_now(responder, refused);
+    return true;
+  }
+  const mar_http_responder* later = host.defer_response(responder);
+  if (!later) return false;  // dispatch() runs it all here, from the snapshot again
+  auto owned = std::make_shared<owned_request>(*request);
+  object.worker().run([&object, owned, later, host, compute = std::move(compute)] {
+    std::function<http_response()> apply;
+    const http_response failed = rest_service::run(owned->raw, host, nullptr, [&] {
+      apply = compute();
+      return http_response{};
     });
-    if (!posted) {
-      object.apply_finished();
-      respond_now(later, http_response::error(503, "stopping", "the pipeline has stopped"));
-    }
+    if (!apply) return respond_now(later, failed);
+    hand_on(object, owned, later, std::move(apply));
   });
   return true;
 }
@@ -670,6 +728,7 @@ inline void rest_handle(mar_stage* s, uint32_t route, const mar_http_request* re
                         const mar_http_responder* responder) {
   stage& object = *box_of(s)->object;
   if (handle_prepared(object, route, request, responder)) return;
+  if (handle_staged(object, route, request, responder)) return;
   std::vector<write_ticket_ptr> tickets;
   http_response r = object.rest().dispatch(route, *request, object.host(), &tickets);
   answer_after_writes(object, *request, responder, std::move(r), std::move(tickets), false);

@@ -2,6 +2,7 @@
 // its rejection threshold (paper 4.2). Plain values; not thread-safe to mutate.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,9 @@ struct gesture_class {
   double threshold = 0.0;              // normalised DTW distance; above it: null class
   std::string threshold_rule;          // the rule that set it
   bool threshold_fixed = false;        // set by hand: training keeps it
+  // Unique over the process, new at every training (train_class): work computed from a copy of the
+  // class elsewhere applies only while the class still has the revision the copy had.
+  std::uint64_t revision = 0;
   // The distances the threshold was computed from (each of the user's own examples to its nearest
   // other template).
   std::vector<double> training_distances;

@@ -190,6 +190,32 @@ void recognizer_stage::commit(std::vector<gesture_class> next) {
   });
 }
 
+void recognizer_stage::commit_class(gesture_class updated) {
+  gesture_class* current = find_in(classes_, updated.name);
+  if (!current) throw std::logic_error("commit_class: no class " + updated.name);
+  auto previous = std::make_shared<gesture_class>(std::exchange(*current, std::move(updated)));
+  auto put_back = [this, previous] {
+    if (gesture_class* c = find_in(classes_, previous->name)) *c = std::move(*previous);
+    file_.forget_all();  // the kept texts may be of the class put back
+    classes_changed();
+  };
+  std::string text;
+  if (!file_.path().empty()) {
+    try {
+      text = file_.text(classes_);
+    } catch (...) {
+      put_back();
+      throw;
+    }
+  }
+  classes_changed();
+  if (file_.path().empty()) return;
+  writer().write(file_.path(), std::move(text), [this, put_back] {
+    put_back();
+    host().warn(fmt::format("{}: an edit was not saved and is undone", file_.path().string()));
+  });
+}
+
 void recognizer_stage::classes_changed() {
   live_->classes_changed();
   host().gauge("templates", static_cast<double>(classes_.size()));
@@ -240,11 +266,15 @@ void recognizer_stage::add_example(const std::string& name, gesture_example e) {
     c = &next.back();
   }
   if (e.id.empty()) e.id = fresh_example_id(*c, 'e');
-  for (const auto& other : c->examples)
-    if (other.id == e.id) throw sdk::http_error(409, "example exists", e.id);
-  c->examples.push_back(std::move(e));
-  train_class(*c, settings_.training, settings_.dtw);  // only this class is retrained
+  add_to(*c, e);
   commit(std::move(next));
+}
+
+void recognizer_stage::add_to(gesture_class& c, gesture_example& e) const {
+  for (const auto& other : c.examples)
+    if (other.id == e.id) throw sdk::http_error(409, "example exists", e.id);
+  c.examples.push_back(e);
+  train_class(c, settings_.training, settings_.dtw);  // only this class is retrained
 }
 
 std::function<sdk::http_response()> recognizer_stage::prepare_import(const nlohmann::json& body) {
@@ -468,13 +498,34 @@ void recognizer_stage::add_routes() {
     file_.forget(name);  // also without a file to save, where nothing else would drop its text
     return sdk::http_response::json({{"deleted", name}});
   });
-  rest().add("POST", "/api/templates/{name}/examples", true, [this](const sdk::http_request& r) {
+  // POST /api/templates/{name}/examples: the class is retrained on the worker thread from a copy
+  // taken now, and the result applied only if the class has not changed since (else it is
+  // retrained again there): samples never wait for the DTW comparisons of an edit.
+  rest().add_staged("POST", "/api/templates/{name}/examples", true, [this](const sdk::http_request& r) {
     const std::string name(r.param("name"));
-    find_class(name);
+    auto copy = std::make_shared<gesture_class>(find_class(name));
     check_room(classes_, name, 1);
-    gesture_example e = example_from_body(r.json_object(), "example", 0);
-    add_example(name, std::move(e));
-    return sdk::http_response::json(class_to_json(find_class(name), false), 201);
+    // The id an example without one gets, chosen here where ids are counted.
+    std::string id = fresh_example_id(*copy, 'e');
+    return sdk::rest_service::computed_step([this, name, copy, id, body = std::string(r.body)] {
+      // [worker thread] only settings_ and dims_, which never change, are read here.
+      sdk::http_request view;
+      view.body = body;
+      gesture_example e = example_from_body(view.json_object(), "example", 0);
+      if (e.id.empty()) e.id = id;
+      const std::uint64_t revision = copy->revision;
+      add_to(*copy, e);
+      return std::function<sdk::http_response()>([this, name, copy, revision, e = std::move(e)]() mutable {
+        gesture_class* current = find_in(classes_, name);
+        if (!current) throw sdk::http_error(404, "unknown template", name);
+        if (current->revision == revision) {
+          commit_class(std::move(*copy));
+        } else {
+          add_example(name, std::move(e));  // changed since the copy: retrained here
+        }
+        return sdk::http_response::json(class_to_json(find_class(name), false), 201);
+      });
+    });
   });
   // POST /api/recordings {"template": name, "mode": "next" | "manual"}.
   rest().add("POST", "/api/recordings", true, [this](const sdk::http_request& r) {

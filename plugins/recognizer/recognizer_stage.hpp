@@ -48,6 +48,9 @@ class recognizer_stage final : public sdk::stage {
   // request that made the change is answered once it is durable, and a write that fails puts the
   // classes back as the disk has them.
   void commit(std::vector<gesture_class> next);
+  // The same for a change to one class, which is there: only that class is kept to put back, so
+  // an edit does not copy every class.
+  void commit_class(gesture_class updated);
   void classes_changed();  // the live recognizer and the gauge follow classes_
   gesture_example example_from_body(const nlohmann::json& body, const std::string& path,
                                     std::size_t index) const;
@@ -60,6 +63,9 @@ class recognizer_stage final : public sdk::stage {
   void check_request(std::size_t examples) const;
   // Adds one example of the user's to class `name` (made if absent), retrains it and commits.
   void add_example(const std::string& name, gesture_example e);
+  // Adds a copy of e (which has its id) to c and retrains c: any thread, on a class no other thread
+  // uses. A 409 when c has an example with that id.
+  void add_to(gesture_class& c, gesture_example& e) const;
   // POST /api/templates with one class, on the pipeline thread.
   sdk::http_response add_class(const nlohmann::json& body);
   // POST /api/templates with {"classes", "replace"}: read, checked and trained on the worker

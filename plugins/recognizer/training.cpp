@@ -1,6 +1,7 @@
 #include "training.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -137,6 +138,8 @@ double threshold_from_distances(const std::vector<double>& d, const training_set
 }
 
 void train_class(gesture_class& c, const training_settings& settings, const dtw_settings& dtw) {
+  static std::atomic<std::uint64_t> revisions{0};
+  c.revision = ++revisions;
   auto& known = c.distances;
   known.values = pairwise_distances(c.examples, dtw, known);
   known.ids.clear();

@@ -4,9 +4,11 @@
 // where the store's file goes) is answered 500 naming the file, with the change undone.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -182,6 +184,97 @@ TEST(DurableEdit, AWholeImportHoldsThePipelineThreadOnlyForItsMerge) {
   const http_result refused = http_request(d.port(), "POST", "/api/templates", json{{"classes", bad}}.dump());
   EXPECT_EQ(refused.status, 422u) << refused.body;
   EXPECT_EQ(http_get(d.port(), "/api/templates").json()["templates"].size(), classes.size());
+}
+
+// The summary of class `name` with "own": the ids of the user's examples (the replay's gestures
+// may be adopted into it as well, template adaptation being on).
+json own_class(daemon_process& d, const std::string& name) {
+  const json all = http_get(d.port(), "/api/templates").json();
+  for (json c : all["templates"])
+    if (c["name"] == name) {
+      json own = json::array();
+      for (const auto& id : c["examples"])
+        if (std::find(c["adapted_examples"].begin(), c["adapted_examples"].end(), id) ==
+            c["adapted_examples"].end())
+          own.push_back(id);
+      c["own"] = own;
+      return c;
+    }
+  return json::object();
+}
+
+// A full-length example of the demo's classes, as exported (its id left out), by index (modulo
+// the counts the demo has).
+json whole_demo_example(std::size_t index, std::size_t example) {
+  std::ifstream in(source_dir + "/data/demo/templates.json");
+  const json classes = json::parse(in)["classes"];
+  const json& c = classes[index % classes.size()];
+  json e = c["examples"][example % c["examples"].size()];
+  e.erase("id");
+  return e;
+}
+
+TEST(DurableEdit, AnAddedExampleIsTrainedOffThePipelineThread) {
+  daemon_process d(real_chain_config());
+  // A class of 20 full-length examples: each added one costs 20 DTW comparisons to retrain it.
+  json examples = json::array();
+  for (std::size_t k = 0; k < 20; ++k) examples.push_back(whole_demo_example(k, k / 3));
+  ASSERT_EQ(
+      http_request(d.port(), "POST", "/api/templates", json{{"name", "many"}, {"examples", examples}}.dump())
+          .status,
+      201u);
+  const auto posted = [&] {
+    return metric_value(http_get(d.port(), "/metrics").body, "marionette_pipeline_posted_seconds_sum", {})
+        .value_or(-1);
+  };
+  const double before = posted();
+  double request_s = 0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto started = std::chrono::steady_clock::now();
+    const http_result r =
+        http_request(d.port(), "POST", "/api/templates/many/examples", whole_demo_example(k, 1).dump());
+    request_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    ASSERT_EQ(r.status, 201u) << r.body;
+  }
+  const double held_s = posted() - before;
+  std::printf("example figures: 4 examples, requests %.1f ms, pipeline thread %.2f ms\n", request_s * 1000,
+              held_s * 1000);
+  EXPECT_LT(held_s, request_s / 3) << "the pipeline thread held the retraining";
+  // Each example is in the class, trained as if added one at a time: its evidence has a distance
+  // for every one of the user's examples but the template.
+  const json many = own_class(d, "many");
+  EXPECT_EQ(many["own"].size(), 24u);
+  EXPECT_EQ(many["training_distances"].size(), 23u);
+}
+
+TEST(DurableEdit, ExamplesAddedAtOnceAreAllKeptAndTrainedOnTheLatestClass) {
+  daemon_process d(real_chain_config());
+  ASSERT_EQ(
+      http_request(d.port(), "POST", "/api/templates",
+                   json{{"name", "burst"}, {"examples", json::array({whole_demo_example(0, 0)})}}.dump())
+          .status,
+      201u);
+  // Eight requests at once: their copies of the class are taken before the first is applied, so
+  // all but one find it changed and are trained again on the class as it then is.
+  std::vector<std::thread> clients;
+  std::atomic<int> created{0};
+  std::vector<std::string> ids(8);
+  for (std::size_t k = 0; k < 8; ++k)
+    clients.emplace_back([&, k] {
+      const http_result r =
+          http_request(d.port(), "POST", "/api/templates/burst/examples", whole_demo_example(k, 1).dump());
+      if (r.status == 201u) ++created;
+    });
+  for (auto& t : clients) t.join();
+  EXPECT_EQ(created, 8);
+  const json burst = own_class(d, "burst");
+  std::set<std::string> unique;
+  for (const auto& id : burst["own"]) unique.insert(id.get<std::string>());
+  EXPECT_EQ(unique.size(), 9u);
+  EXPECT_EQ(burst["training_distances"].size(), 8u);
+  // What is on disk is what is in memory.
+  const auto on_disk = ids_on_disk(d.dir() / "data" / "default" / "recognizer" / "templates.json", "burst");
+  for (const auto& id : unique) EXPECT_NE(std::find(on_disk.begin(), on_disk.end(), id), on_disk.end()) << id;
 }
 
 TEST(DurableEdit, AWriteThatFailsIsAnswered500NamingTheFileAndTheEditIsUndone) {

@@ -503,8 +503,9 @@ void recognizer_stage::add_routes() {
   // retrained again there): samples never wait for the DTW comparisons of an edit.
   rest().add_staged("POST", "/api/templates/{name}/examples", true, [this](const sdk::http_request& r) {
     const std::string name(r.param("name"));
-    auto copy = std::make_shared<gesture_class>(find_class(name));
+    const gesture_class& target = find_class(name);
     check_room(classes_, name, 1);
+    auto copy = std::make_shared<gesture_class>(target);
     // The id an example without one gets, chosen here where ids are counted.
     std::string id = fresh_example_id(*copy, 'e');
     return sdk::rest_service::computed_step([this, name, copy, id, body = std::string(r.body)] {

@@ -68,19 +68,23 @@ function filterCsv(from, to, keep, columns = null) {
 
 const digits = join(gestures, 'android-digits', 'android_digits.csv');
 const within = ['--protocol', 'within', '--group', 'user', '--train', '5', '--templates', '1'];
+// Only the sets asked for are made (the cut strokes need a whole fused evaluation).
+const wanted = (...names) => !only || names.some((n) => only.includes(n));
 const drift = join(work, 'drift.csv');
-filterCsv(digits, drift, (cells, header) => {
-  const rep = Number(cells[header.indexOf('repetition')]);
-  return rep <= 5 || rep >= 21;
-});
+if (wanted('drift'))
+  filterCsv(digits, drift, (cells, header) => {
+    const rep = Number(cells[header.indexOf('repetition')]);
+    return rep <= 5 || rep >= 21;
+  });
 const strokes = join(work, 'strokes.csv');
-evaluate(['--csv', digits, ...within, '--fusion', '--closed-set', '--cut', strokes], {
-  segmentation: { padding: 0 },
-});
+if (wanted('strokes', 'accel'))
+  evaluate(['--csv', digits, ...within, '--fusion', '--closed-set', '--cut', strokes], {
+    segmentation: { padding: 0 },
+  });
 const window = join(work, 'window.csv');
-filterCsv(digits, window, () => true, (h) => !/^[gm][xyz]_/.test(h));
+if (wanted('window')) filterCsv(digits, window, () => true, (h) => !/^[gm][xyz]_/.test(h));
 const accel = join(work, 'accel.csv');
-filterCsv(strokes, accel, () => true, (h) => !/^[gm][xyz]_/.test(h));
+if (wanted('accel')) filterCsv(strokes, accel, () => true, (h) => !/^[gm][xyz]_/.test(h));
 
 const sets = [
   ['digits', ['--csv', digits, ...within, '--fusion']],

@@ -4,11 +4,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <map>
+#include <marionette/atomic_file.hpp>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 #include "classifier.hpp"
@@ -112,16 +112,13 @@ nlohmann::json finite_or_null(const vec3& v) {
 void write_cut(const labelled_file& file, const segmentation_settings& s, const std::string& path) {
   labelled_file cut = file;
   for (auto& r : cut.recordings) r.frames = gesture_frames(r.frames, s);
-  const std::string temp = path + ".partial";
-  {
-    std::ofstream out(temp, std::ios::trunc);
-    write_labelled_csv(out, cut);
-    out.flush();
-    if (!out) throw bad_input("--cut: cannot write " + path);
+  std::ostringstream text;
+  write_labelled_csv(text, cut);
+  try {
+    sdk::write_file_atomically(path, text.str());
+  } catch (const sdk::storage_error&) {
+    throw bad_input("--cut: cannot write " + path);
   }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) throw bad_input("--cut: cannot write " + path + ": " + ec.message());
 }
 
 }  // namespace

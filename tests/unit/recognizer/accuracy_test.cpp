@@ -217,11 +217,11 @@ TEST(RecognizerAccuracy, BadInputIsExitTwoWithAReason) {
   err.str("");
   EXPECT_EQ(run_gesture_eval(o, out, err), 2);
   EXPECT_EQ(err.str(), "gesture-eval: cannot open /nonexistent.csv\n");
-  // A cut that cannot be written is refused by name, and leaves nothing behind.
+  // A cut that cannot be written (its folder would be inside a file) is refused by name.
   o.csv = data + "racketsports/racketsports.csv";
-  o.cut_csv = "/nonexistent/cut.csv";
+  const std::string blocked = o.csv + "/cut.csv";
+  o.cut_csv = blocked;
   err.str("");
   EXPECT_EQ(run_gesture_eval(o, out, err), 2);
-  EXPECT_EQ(err.str(), "gesture-eval: --cut: cannot write /nonexistent/cut.csv\n");
-  EXPECT_FALSE(std::filesystem::exists("/nonexistent/cut.csv.partial"));
+  EXPECT_EQ(err.str(), "gesture-eval: --cut: cannot write " + blocked + "\n");
 }
